@@ -6,6 +6,8 @@
 
 #include <cstdint>
 
+#include "kiip/retarget/role.hpp"  // SkeletonRole, for addSkeletonJoint
+
 namespace kiip {
 
 struct UserMarker {
@@ -25,15 +27,6 @@ struct UserLimb {
 struct UserJoint {
   float position[3];
   std::int32_t quality;  ///< Quality: 0 calculated, 1 not calculated, 2 impossible
-};
-
-/// The semantic role of a character joint given to addSkeletonJoint (DESIGN.md §3.5).
-enum class SkeletonRole : std::uint8_t {
-  Hips, Spine, Chest, Neck, Head,
-  ClavicleLeft, ShoulderLeft, UpperArmRollLeft, ElbowLeft, ForearmRollLeft, WristLeft,
-  ClavicleRight, ShoulderRight, UpperArmRollRight, ElbowRight, ForearmRollRight, WristRight,
-  HipLeft, KneeLeft, AnkleLeft, ToeLeft,
-  HipRight, KneeRight, AnkleRight, ToeRight,
 };
 
 }  // namespace kiip
