@@ -4,7 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 
 #include "kiip/core/scalar_traits.hpp"
 #include "kiip/core/types.hpp"
@@ -64,19 +66,147 @@ struct SvdRotation {
   /// \return out.ok().
   template <class S, int N>
   static bool fit(const LimbPoints<S, N>& points, RigidFit<S>& out) noexcept {
-    const auto c = detail::centreVisible(points);
+    Moments<S, N> moments;
+    if (!prepare(points, moments, out)) return false;
+    if (!detail::qcpRotation(moments.m, S(0.5) * moments.g, out.rotation))
+      detail::kabschSvd(moments.m, out.rotation);
+    finish(moments, out);
+    return true;
+  }
+
+  /// A limb's reference points with every one visible, centred once (set-up) so that the
+  /// fits of frames in which they are all visible skip that work.
+  template <class S, int N>
+  struct Reference {
+    Eigen::Matrix<S, 3, N> centred = Eigen::Matrix<S, 3, N>::Zero();
+    Vec3<S> mean = Vec3<S>::Zero();
+    S trace = S(0);     ///< G_ref = sum |a_i|^2
+    int size = -1;      ///< the LimbPoints size it was made for; -1: none
+    bool usable = false;  ///< finite, at least 3 points, well spread
+  };
+
+  /// The Reference of `points` with every one of its `size` points taken as visible.
+  /// noexcept, never allocates.
+  template <class S, int N>
+  [[nodiscard]] static Reference<S, N> reference(LimbPoints<S, N> points) noexcept {
+    for (int i = 0; i < N; ++i) points.visible[static_cast<std::size_t>(i)] = i < points.size;
+    const detail::CentredPairs<S, N> c = detail::centreVisible(points);
+    Reference<S, N> r;
+    r.size = points.size;
+    r.centred = c.reference;
+    r.mean = c.mean_ref;
+    const Scatter<S> c_ref(c.reference * c.reference.transpose());
+    r.trace = c_ref.trace();
+    r.usable = c.count >= 3 && c.mean_ref.allFinite() && c_ref.wellSpread(c.mean_ref, c.count);
+    return r;
+  }
+
+  /// fit() for `Count` limbs at once: out[i] is what fit(points[i], out[i]) gives. Faster
+  /// than one fit after another, because the iterative part of each fit (a chain of
+  /// dependent operations) runs side by side with the others', and, given each limb's
+  /// Reference (of the same reference points), a limb with every point visible skips
+  /// centring its reference points. noexcept, never allocates.
+  template <class S, int N, std::size_t Count>
+  static void fitMany(const std::array<LimbPoints<S, N>, Count>& points,
+                      const std::array<Reference<S, N>, Count>& references,
+                      std::array<RigidFit<S>, Count>& out) noexcept {
+    fitLanes(points, &references, out);
+  }
+
+  template <class S, int N, std::size_t Count>
+  static void fitMany(const std::array<LimbPoints<S, N>, Count>& points,
+                      std::array<RigidFit<S>, Count>& out) noexcept {
+    fitLanes<S, N, Count>(points, nullptr, out);
+  }
+
+ private:
+  template <class S, int N, std::size_t Count>
+  static void fitLanes(const std::array<LimbPoints<S, N>, Count>& points,
+                       const std::array<Reference<S, N>, Count>* references,
+                       std::array<RigidFit<S>, Count>& out) noexcept {
+    std::array<Moments<S, N>, Count> moments;
+    std::array<Mat3<S>, Count> m;
+    std::array<S, Count> e0;
+    std::array<bool, Count> want, ok;
+    for (std::size_t i = 0; i < Count; ++i) {
+      const bool prepared = references != nullptr && (*references)[i].size == points[i].size &&
+                            points[i].visibleCount() == points[i].size;
+      want[i] = prepared ? prepareAllVisible(points[i], (*references)[i], moments[i], out[i])
+                         : prepare(points[i], moments[i], out[i]);
+      m[i] = moments[i].m;
+      e0[i] = S(0.5) * moments[i].g;
+    }
+    std::array<Mat3<S>, Count> rotation;
+    detail::qcpRotations(m, e0, want, rotation, ok);
+    for (std::size_t i = 0; i < Count; ++i) {
+      if (!want[i]) continue;
+      if (ok[i]) {
+        out[i].rotation = rotation[i];
+      } else {
+        detail::kabschSvd(moments[i].m, out[i].rotation);
+      }
+      finish(moments[i], out[i]);
+    }
+  }
+
+  /// What a fit needs of its points: the centred pairs, M = sum a_i b_i^T and
+  /// G_ref + G_obs.
+  template <class S, int N>
+  struct Moments {
+    detail::CentredPairs<S, N> c;
+    Mat3<S> m;
+    S g;
+  };
+
+  /// Centres the visible pairs and forms their moments; false (and `out` failed) when the
+  /// fit is impossible.
+  template <class S, int N>
+  static bool prepare(const LimbPoints<S, N>& points, Moments<S, N>& moments,
+                      RigidFit<S>& out) noexcept {
+    detail::CentredPairs<S, N>& c = moments.c;
+    c = detail::centreVisible(points);
     const int n = c.count;
     if (n < 3) return detail::failFit(out, FitQuality::TooFewPoints);
     if (!c.finite) return detail::failFit(out, FitQuality::Degenerate);
 
-    const Mat3<S> m = c.reference * c.observed.transpose();  // sum a_i b_i^T
+    moments.m = c.reference * c.observed.transpose();  // sum a_i b_i^T
     const Scatter<S> c_ref(c.reference * c.reference.transpose());
     const Scatter<S> c_obs(c.observed * c.observed.transpose());
     if (!c_ref.wellSpread(c.mean_ref, n) || !c_obs.wellSpread(c.mean_obs, n))
       return detail::failFit(out, FitQuality::Degenerate);
+    moments.g = c_ref.trace() + c_obs.trace();
+    return true;
+  }
 
-    const S g = c_ref.trace() + c_obs.trace();
-    if (!detail::qcpRotation(m, S(0.5) * g, out.rotation)) detail::kabschSvd(m, out.rotation);
+  /// prepare() for points that are all visible, with their reference centred already: the
+  /// same arithmetic on the observed points, the reference's part done once.
+  template <class S, int N>
+  static bool prepareAllVisible(const LimbPoints<S, N>& points, const Reference<S, N>& reference,
+                                Moments<S, N>& moments, RigidFit<S>& out) noexcept {
+    detail::CentredPairs<S, N>& c = moments.c;
+    const int n = points.size;
+    if (n < 3) return detail::failFit(out, FitQuality::TooFewPoints);
+    c.count = n;
+    c.reference = reference.centred;
+    c.mean_ref = reference.mean;
+    for (int i = 0; i < N; ++i)
+      c.observed.col(i) = i < n ? points.observed[static_cast<std::size_t>(i)] : Vec3<S>::Zero();
+    c.mean_obs = c.observed.rowwise().sum() * (S(1) / static_cast<S>(n));
+    c.finite = c.mean_obs.allFinite();
+    if (!reference.usable || !c.finite) return detail::failFit(out, FitQuality::Degenerate);
+    for (int i = 0; i < N; ++i)
+      c.observed.col(i) = i < n ? Vec3<S>(c.observed.col(i) - c.mean_obs) : Vec3<S>::Zero();
+    moments.m = c.reference * c.observed.transpose();
+    const Scatter<S> c_obs(c.observed * c.observed.transpose());
+    if (!c_obs.wellSpread(c.mean_obs, n)) return detail::failFit(out, FitQuality::Degenerate);
+    moments.g = reference.trace + c_obs.trace();
+    return true;
+  }
+
+  /// Translation, rms and the rest of `out` once out.rotation is set.
+  template <class S, int N>
+  static void finish(const Moments<S, N>& moments, RigidFit<S>& out) noexcept {
+    const detail::CentredPairs<S, N>& c = moments.c;
     const Mat3<S>& r = out.rotation;
     out.translation = c.mean_obs - r * c.mean_ref;
 
@@ -84,17 +214,15 @@ struct SvdRotation {
     // to a few nanometres; float would lose half its digits, so it sums the residuals.
     S sum = S(0);
     if constexpr (sizeof(S) >= sizeof(double)) {
-      sum = std::max(S(0), g - S(2) * (r.array() * m.transpose().array()).sum());
+      sum = std::max(S(0), moments.g - S(2) * (r.array() * moments.m.transpose().array()).sum());
     } else {
       sum = (r * c.reference - c.observed).squaredNorm();
     }
-    out.rms = std::sqrt(sum / static_cast<S>(n));
-    out.used = n;
+    out.rms = std::sqrt(sum / static_cast<S>(c.count));
+    out.used = c.count;
     out.quality = FitQuality::Ok;
-    return true;
   }
 
- private:
   /// The upper triangle of a scatter matrix sum p p^T.
   template <class S>
   struct Scatter {

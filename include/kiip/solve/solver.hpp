@@ -60,12 +60,27 @@ class ActorSolver {
   /// A limb's markers plus every joint it touches: the points of a rescue fit.
   using RescuePoints = LimbPoints<S, Traits::maxLimbMarkers + Traits::maxAdjacentJoints>;
 
-  bool fitLimb(std::size_t limb, const Frame& frame, Points& points,
-               RigidFit<S>& fit) const noexcept;
+  /// Whether limb `limb`'s fit can be used; a fit far above the limb's typical residual is
+  /// retried without each marker in turn (a jumped or swapped marker).
+  bool acceptFit(std::size_t limb, Points& points, RigidFit<S>& fit) const noexcept;
   S weightFor(std::size_t limb, const Points& points, const Vec3<S>& joint_in_limb,
               S full_weight) const noexcept;
 
+  /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
+  /// it has one.
+  template <class R>
+  struct ReferenceOf {
+    struct type {};
+  };
+  template <class R>
+    requires requires { typename R::template Reference<S, limbPointCapacity<Topology>>; }
+  struct ReferenceOf<R> {
+    using type = typename R::template Reference<S, limbPointCapacity<Topology>>;
+  };
+  using References = std::array<typename ReferenceOf<Rotation>::type, limbCount>;
+
   Calibration<S, Topology> calibration_;
+  References references_{};
   SolveOptions options_;
   std::array<S, limbCount> outlierThreshold_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible

@@ -31,6 +31,9 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     }
     return points;
   };
+  if constexpr (requires { Rotation::reference(all_visible(0)); }) {
+    for (std::size_t l = 0; l < limbCount; ++l) references_[l] = Rotation::reference(all_visible(l));
+  }
   for (std::size_t j = 0; j < jointCount; ++j) {
     const auto parent = static_cast<std::size_t>(Traits::jointParent[j]);
     const auto child = static_cast<std::size_t>(Traits::jointChild[j]);
@@ -40,11 +43,9 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
 }
 
 template <class S, class Topology, class Rotation>
-bool ActorSolver<S, Topology, Rotation>::fitLimb(std::size_t limb, const Frame& frame,
-                                                 Points& points,
-                                                 RigidFit<S>& fit) const noexcept {
-  gatherLimbPoints<Topology, S>(limb, frame, calibration_.markerTemplate, points);
-  if (!Rotation::fit(points, fit)) return false;
+bool ActorSolver<S, Topology, Rotation>::acceptFit(std::size_t limb, Points& points,
+                                                   RigidFit<S>& fit) const noexcept {
+  if (!fit.ok()) return false;
   if (fit.rms <= outlierThreshold_[limb]) return true;
   // A jumped or swapped marker: try leaving each one out, keep the best consistent fit.
   if (points.visibleCount() < 4) return false;
@@ -104,8 +105,18 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     return {StatusCode::InvalidInput, "frame does not carry the marker set's marker count"};
   }
 
+  for (std::size_t l = 0; l < limbCount; ++l)
+    gatherLimbPoints<Topology, S>(l, frame, calibration_.markerTemplate, points[l]);
+  // A method that fits many limbs at once (SvdRotation) overlaps their iterations.
+  if constexpr (requires { Rotation::fitMany(points, references_, fits); }) {
+    Rotation::fitMany(points, references_, fits);
+  } else if constexpr (requires { Rotation::fitMany(points, fits); }) {
+    Rotation::fitMany(points, fits);
+  } else {
+    for (std::size_t l = 0; l < limbCount; ++l) Rotation::fit(points[l], fits[l]);
+  }
   for (std::size_t l = 0; l < limbCount; ++l) {
-    usable[l] = fitLimb(l, frame, points[l], fits[l]);
+    usable[l] = acceptFit(l, points[l], fits[l]);
     limb_quality[l] = usable[l]                                     ? Quality::Calculated
                       : fits[l].quality == FitQuality::TooFewPoints ? Quality::NotCalculated
                                                                     : Quality::Impossible;

@@ -4,7 +4,9 @@
 // polynomial by iteration, the eigenvector from the adjugate). Scalar arithmetic only.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "kiip/core/types.hpp"
@@ -167,53 +169,63 @@ template <class S>
   return w.norm() / det;
 }
 
-/// qcpRotation's solve, for e0 > 0.
+/// Horn's key matrix K of M and its characteristic polynomial
+/// det(K - l I) = l^4 + c2 l^2 + c1 l + c0: K is traceless, ||K||_F^2 = 4 ||M||_F^2 and the
+/// linear coefficient is -8 det M.
 template <class S>
-[[nodiscard]] inline bool qcpSolve(const Mat3<S>& m, S e0, Mat3<S>& r) noexcept {
-  const Sym4<S> k = hornKeyMatrix(m);
+struct QcpPolynomial {
+  Sym4<S> k;
+  S c2, c1, c0;
 
-  // det(K - l I) = l^4 + c2 l^2 + c1 l + c0: K is traceless, ||K||_F^2 = 4 ||M||_F^2 and
-  // the linear coefficient is -8 det M.
-  const S c2 = S(-2) * m.squaredNorm();
-  const S c1 = S(-8) * m.determinant();
-  const S c0 = Minors<S>(k).determinant();
+  QcpPolynomial() noexcept = default;
+  explicit QcpPolynomial(const Mat3<S>& m) noexcept
+      : k(hornKeyMatrix(m)),
+        c2(S(-2) * m.squaredNorm()),
+        c1(S(-8) * m.determinant()),
+        c0(Minors<S>(k).determinant()) {}
+};
 
-  // From above, at e0: e0 - lambda is n rms^2 / 2, so e0 is nearly the root for a good fit.
-  // One Halley step (cubic; the quartic has only real roots, which keeps 2 P'^2 - P P''
-  // above P'^2 > 0) takes a typical fit from 1e-4 to 1e-12; then Newton steps, each
-  // dividing by the derivative of the step before (whose reciprocal is computed alongside
-  // that step, so no division waits on the critical path): with P' changing by a
-  // fraction c between steps, what a step of size s leaves is about s c. Above the largest
-  // root the iterates fall monotonically onto it; a step upwards beyond the tolerance
-  // means rounding noise has been reached.
-  S lambda = e0;
-  bool converged = false;
-  bool clean = false;
-  S inv_dp = S(0);
-  for (int it = 0; it < 50; ++it) {
-    const S l2 = lambda * lambda;
-    const S p = (l2 + c2) * l2 + (c1 * lambda + c0);
-    const S dp = (S(4) * l2 + S(2) * c2) * lambda + c1;
-    S delta, left;  // left: what the step leaves, times lambda^2
-    if (it == 0) {
-      const S ddp = S(12) * l2 + S(2) * c2;
-      delta = S(2) * p * dp / (S(2) * dp * dp - p * ddp);
-      left = delta * delta * delta;
-    } else {
-      delta = p * inv_dp;
-      left = delta * (S(1) - dp * inv_dp) * l2;
-    }
-    inv_dp = S(1) / dp;
-    const S tolerance = qcp_root_tolerance<S> * lambda * l2;
-    lambda -= delta;
-    if (!(std::abs(left) > tolerance)) {
-      converged = std::isfinite(lambda);
-      clean = delta >= -qcp_noise_tolerance<S> * lambda;
-      break;
-    }
+/// Where a lane of the root iteration stands.
+enum class QcpRoot : unsigned char { Running, Clean, Noisy, Failed };
+
+/// One step of the root iteration at `lambda` (step 0: Halley's, later: Newton's with the
+/// reciprocal slope of the step before, so that no division waits on the critical path).
+/// From above, at e0: e0 - lambda is n rms^2 / 2, so e0 is nearly the root for a good fit.
+/// One Halley step (cubic; the quartic has only real roots, which keeps 2 P'^2 - P P''
+/// above P'^2 > 0) takes a typical fit from 1e-4 to 1e-12; then Newton steps: with P'
+/// changing by a fraction c between steps, what a step of size s leaves is about s c. Above
+/// the largest root the iterates fall monotonically onto it; a step upwards beyond the
+/// tolerance means rounding noise has been reached. Returns the lane's state after it.
+template <class S>
+inline QcpRoot qcpRootStep(const QcpPolynomial<S>& p, int step, S& lambda, S& inv_dp) noexcept {
+  const S l2 = lambda * lambda;
+  const S value = (l2 + p.c2) * l2 + (p.c1 * lambda + p.c0);
+  const S dp = (S(4) * l2 + S(2) * p.c2) * lambda + p.c1;
+  S delta, left;  // left: what the step leaves, times lambda^2
+  if (step == 0) {
+    const S ddp = S(12) * l2 + S(2) * p.c2;
+    delta = S(2) * value * dp / (S(2) * dp * dp - value * ddp);
+    left = delta * delta * delta;
+  } else {
+    delta = value * inv_dp;
+    left = delta * (S(1) - dp * inv_dp) * l2;
   }
-  if (!converged || !(lambda > S(0))) return false;
+  inv_dp = S(1) / dp;
+  const S tolerance = qcp_root_tolerance<S> * lambda * l2;
+  lambda -= delta;
+  if (std::abs(left) > tolerance) return QcpRoot::Running;
+  if (!std::isfinite(lambda) || !(lambda > S(0))) return QcpRoot::Failed;
+  return delta >= -qcp_noise_tolerance<S> * lambda ? QcpRoot::Clean : QcpRoot::Noisy;
+}
 
+inline constexpr int qcp_max_steps = 50;
+
+/// The rotation from the converged root: the eigenvector from the adjugate, refined once
+/// and checked where the eigenvalue is not well separated. false: use the SVD.
+template <class S>
+[[nodiscard]] inline bool qcpEigenvector(const QcpPolynomial<S>& p, const Mat3<S>& m, S lambda,
+                                         bool clean, Mat3<S>& r) noexcept {
+  const Sym4<S>& k = p.k;
   S q[4];
   int column = -1;
   const S diagonal = nullVector(k.shifted(lambda), column, q);
@@ -246,6 +258,31 @@ template <class S>
   return true;
 }
 
+/// qcpRotation's solve, for e0 > 0.
+template <class S>
+[[nodiscard]] inline bool qcpSolve(const Mat3<S>& m, S e0, Mat3<S>& r) noexcept {
+  const QcpPolynomial<S> p(m);
+  S lambda = e0;
+  S inv_dp = S(0);
+  QcpRoot state = QcpRoot::Running;
+  for (int step = 0; step < qcp_max_steps && state == QcpRoot::Running; ++step)
+    state = qcpRootStep(p, step, lambda, inv_dp);
+  if (state != QcpRoot::Clean && state != QcpRoot::Noisy) return false;
+  return qcpEigenvector(p, m, lambda, state == QcpRoot::Clean, r);
+}
+
+/// The moments of a fit as qcpSolve takes them: float works on M / e0 (largest eigenvalue
+/// at most 1), since the quartic's terms go as lambda^4, Halley's step and the squared
+/// adjugate column as lambda^6, which underflows float for millimetre clusters; double has
+/// the range, and skips that division.
+template <class S>
+inline void qcpScale(Mat3<S>& m, S& e0) noexcept {
+  if constexpr (sizeof(S) < sizeof(double)) {
+    m *= S(1) / e0;
+    e0 = S(1);
+  }
+}
+
 /// The rotation R maximising tr(R M), i.e. minimising sum |R a_i - b_i|^2, for
 /// M = sum a_i b_i^T over centred point pairs, and e0 = (sum |a_i|^2 + sum |b_i|^2) / 2,
 /// an upper bound of the largest eigenvalue of the key matrix (its value for a perfect
@@ -257,14 +294,45 @@ template <class S>
 template <class S>
 [[nodiscard]] inline bool qcpRotation(const Mat3<S>& m, S e0, Mat3<S>& r) noexcept {
   if (!(e0 > S(0))) return false;
-  // The quartic's terms go as lambda^4, Halley's step and the squared adjugate column as
-  // lambda^6, which underflows float for millimetre clusters, so float works on M / e0
-  // (largest eigenvalue at most 1); double has the range, and skips that division.
-  if constexpr (sizeof(S) < sizeof(double)) {
-    return qcpSolve(Mat3<S>(m * (S(1) / e0)), S(1), r);
-  } else {
-    return qcpSolve(m, e0, r);
+  Mat3<S> scaled = m;
+  qcpScale(scaled, e0);
+  return qcpSolve(scaled, e0, r);
+}
+
+/// qcpRotation for `Count` independent fits at once, lane i exactly as
+/// qcpRotation(m[i], e0[i], r[i]) (ok[i] its result) wherever want[i]. The root iterations,
+/// a chain of dependent multiplications and divisions in each fit, run side by side, so the
+/// processor overlaps them instead of waiting on one at a time. noexcept, no allocation.
+template <class S, std::size_t Count>
+inline void qcpRotations(const std::array<Mat3<S>, Count>& m, const std::array<S, Count>& e0,
+                         const std::array<bool, Count>& want, std::array<Mat3<S>, Count>& r,
+                         std::array<bool, Count>& ok) noexcept {
+  std::array<Mat3<S>, Count> scaled;
+  std::array<S, Count> lambda, inv_dp{};
+  std::array<QcpRoot, Count> state;
+  std::array<QcpPolynomial<S>, Count> p{};
+  int running = 0;
+  for (std::size_t i = 0; i < Count; ++i) {
+    scaled[i] = m[i];
+    lambda[i] = e0[i];
+    const bool go = want[i] && e0[i] > S(0);
+    state[i] = go ? QcpRoot::Running : QcpRoot::Failed;
+    running += go ? 1 : 0;
+    if (!go) continue;
+    qcpScale(scaled[i], lambda[i]);
+    p[i] = QcpPolynomial<S>(scaled[i]);
   }
+  for (int step = 0; step < qcp_max_steps && running > 0; ++step) {
+    running = 0;
+    for (std::size_t i = 0; i < Count; ++i) {
+      if (state[i] != QcpRoot::Running) continue;
+      state[i] = qcpRootStep(p[i], step, lambda[i], inv_dp[i]);
+      running += state[i] == QcpRoot::Running ? 1 : 0;
+    }
+  }
+  for (std::size_t i = 0; i < Count; ++i)
+    ok[i] = (state[i] == QcpRoot::Clean || state[i] == QcpRoot::Noisy) &&
+            qcpEigenvector(p[i], scaled[i], lambda[i], state[i] == QcpRoot::Clean, r[i]);
 }
 
 }  // namespace kiip::detail
