@@ -41,22 +41,11 @@ struct CalibrationOptions {
   int minFrames = 30;
   /// Frames sampled (evenly) to estimate the median residuals before the passes.
   std::size_t medianSamples = 500;
+  /// Gym frames (evenly spaced) whose marker positions are averaged into the templates; 0:
+  /// all. A template is a mean, so its noise falls as 1 / sqrt(frames): 2,000 frames leave
+  /// 2 % of the marker noise. The joint systems always use every gym frame.
+  std::size_t templateSamples = 2000;
 };
-
-namespace detail {
-
-template <class Rotation, class Topology, class FrameScalar, std::size_t M>
-void fitAllLimbs(const MarkerFrame<FrameScalar, M>& frame,
-                 const std::array<Vec3d, TopologyTraits<Topology>::markerCount>& templates,
-                 std::array<RigidFit<double>, TopologyTraits<Topology>::limbCount>& fits,
-                 LimbPointsOf<double, Topology>& points) noexcept {
-  for (std::size_t l = 0; l < TopologyTraits<Topology>::limbCount; ++l) {
-    gatherLimbPoints<Topology, double>(l, frame, templates, points);
-    Rotation::fit(points, fits[l]);
-  }
-}
-
-}  // namespace detail
 
 /// Calibrates `out` from `base_pose` and the gym frames, filling `report`.
 /// \tparam Rotation the rotation method used for the rigid fits (SvdRotation recommended:
@@ -97,7 +86,9 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
 
   std::array<RigidFit<double>, L> fits;
   LimbPointsOf<double, Topology> points;
-  detail::fitAllLimbs<Rotation, Topology>(base_pose, work.markerTemplate, fits, points);
+  AllLimbFits<Rotation, double, Topology> fitter;
+  fitter.setTemplates(work.markerTemplate);
+  fitter.fit(base_pose, work.markerTemplate, fits);
   for (std::size_t l = 0; l < L; ++l) {
     if (fits[l].ok()) continue;
     const std::string_view name = T::limbName(l);
@@ -113,7 +104,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   const std::size_t stride =
       gym.size() > options.medianSamples ? gym.size() / options.medianSamples : 1;
   for (std::size_t k = 0; k < gym.size(); k += stride) {
-    detail::fitAllLimbs<Rotation, Topology>(gym[k], work.markerTemplate, fits, points);
+    fitter.fit(gym[k], work.markerTemplate, fits);
     for (std::size_t l = 0; l < L; ++l)
       if (fits[l].ok()) first_residuals[l].add(fits[l].rms);
   }
@@ -127,8 +118,13 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
     std::array<Vec3d, M> sum;
     std::array<int, M> seen{};
     for (auto& s : sum) s.setZero();
-    for (const auto& frame : gym) {
-      detail::fitAllLimbs<Rotation, Topology>(frame, work.markerTemplate, fits, points);
+    const std::size_t template_stride =
+        options.templateSamples > 0 && gym.size() > options.templateSamples
+            ? gym.size() / options.templateSamples
+            : 1;
+    for (std::size_t k = 0; k < gym.size(); k += template_stride) {
+      const auto& frame = gym[k];
+      fitter.fit(frame, work.markerTemplate, fits);
       for (std::size_t l = 0; l < L; ++l) {
         if (!fits[l].ok() || fits[l].rms > threshold[l]) continue;
         for (int i = 0; i < T::limbMarkers[l]; ++i) {
@@ -154,6 +150,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
         work.markerTemplate[m] = to_base.rotation * refined[m] + to_base.translation;
       }
     }
+    fitter.setTemplates(work.markerTemplate);
   }
 
   // Joint systems over the gym motion, with the refined templates, each solved relative to
@@ -177,7 +174,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   report.gymFrames = static_cast<int>(gym.size());
   std::array<bool, L> usable{};
   for (const auto& frame : gym) {
-    detail::fitAllLimbs<Rotation, Topology>(frame, work.markerTemplate, fits, points);
+    fitter.fit(frame, work.markerTemplate, fits);
     for (std::size_t l = 0; l < L; ++l) {
       usable[l] = fits[l].ok() && fits[l].rms <= threshold[l];
       if (!fits[l].ok()) continue;
@@ -212,7 +209,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
     r.rank = solution.rank;
     r.condition = solution.condition;
     r.rmsResidualMm = solution.rmsResidual * 1e3;
-    r.rangeOfMotionDeg = systems[j].maxRelativeAngle / degree;
+    r.rangeOfMotionDeg = systems[j].maxRelativeAngle() / degree;
     r.leastAxisMotionDeg = solution.leastAxisMotion / degree;
     if (r.framesUsed < options.minFrames)
       r.warning = JointWarning::TooFewFrames;

@@ -24,11 +24,15 @@ struct JointSystem {
   /// The unknowns are solved relative to this point (set it near the joint, e.g. the
   /// prior): the sums then stay small and the residual keeps its digits.
   Vec3d origin = Vec3d::Zero();
-  Mat6 normal = Mat6::Zero();
+  /// Σ Ra^T Rb. N = [[n I, -ΣQ], [-ΣQᵀ, n I]] follows from it and the frame count, so
+  /// each frame adds 9 numbers instead of a 6x6 block.
+  Mat3d sumRelative = Mat3d::Zero();
   Vec6 rhs = Vec6::Zero();
   double rhsSquaredNorm = 0.0;  ///< Σ |r|², for the residual
   int frames = 0;
-  double maxRelativeAngle = 0.0;  ///< radians, largest rotation of b relative to a seen
+  /// Smallest cos of the rotation of b relative to a seen (1 + 2 cos θ = tr Q): one acos at
+  /// the end instead of one per frame.
+  double minCosRelativeAngle = 1.0;
 
   /// Adds one frame in which both limbs have a transform (parent a, child b). noexcept,
   /// no allocation.
@@ -40,16 +44,25 @@ struct JointSystem {
     const Vec3d r = (child_translation.template cast<double>() + Rb * origin) -
                     (parent_translation.template cast<double>() + Ra * origin);
     const Mat3d Q = Ra.transpose() * Rb;
-    normal.topLeftCorner<3, 3>().diagonal().array() += 1.0;
-    normal.bottomRightCorner<3, 3>().diagonal().array() += 1.0;
-    normal.topRightCorner<3, 3>() -= Q;
-    normal.bottomLeftCorner<3, 3>() -= Q.transpose();
+    sumRelative += Q;
     rhs.head<3>() += Ra.transpose() * r;
     rhs.tail<3>() -= Rb.transpose() * r;
     rhsSquaredNorm += r.squaredNorm();
     ++frames;
-    const double cos_angle = std::clamp((Q.trace() - 1.0) / 2.0, -1.0, 1.0);
-    maxRelativeAngle = std::max(maxRelativeAngle, std::acos(cos_angle));
+    minCosRelativeAngle = std::min(minCosRelativeAngle, (Q.trace() - 1.0) / 2.0);
+  }
+
+  /// N = Σ MᵀM.
+  [[nodiscard]] Mat6 normal() const noexcept {
+    Mat6 n = Mat6::Identity() * static_cast<double>(frames);
+    n.topRightCorner<3, 3>() = -sumRelative;
+    n.bottomLeftCorner<3, 3>() = -sumRelative.transpose();
+    return n;
+  }
+
+  /// Radians: the largest rotation of b relative to a seen.
+  [[nodiscard]] double maxRelativeAngle() const noexcept {
+    return std::acos(std::clamp(minCosRelativeAngle, -1.0, 1.0));
   }
 };
 
@@ -75,12 +88,13 @@ inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& pr
   const double n = system.frames;
   // N/n = [[I, −Q̄], [−Q̄ᵀ, I]] has eigenvalues 1 ± σ_i(Q̄): the small three measure how far
   // the joint moved about each axis (1 − σ ≈ 1 − cos θ_rms).
-  const Eigen::SelfAdjointEigenSolver<JointSystem::Mat6> eigen(system.normal);
+  const JointSystem::Mat6 normal = system.normal();
+  const Eigen::SelfAdjointEigenSolver<JointSystem::Mat6> eigen(normal);
   const JointSystem::Vec6& values = eigen.eigenvalues();  // ascending
   const double cut = n * (1.0 - std::cos(min_axis_motion));
   JointSystem::Vec6 x0;
   x0 << relative_prior, relative_prior;
-  const JointSystem::Vec6 g = system.rhs - system.normal * x0;
+  const JointSystem::Vec6 g = system.rhs - normal * x0;
   JointSystem::Vec6 x = x0;
   double smallest_kept = 0.0;
   for (int i = 0; i < 6; ++i) {
@@ -92,7 +106,7 @@ inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& pr
   }
   out.condition = smallest_kept > 0.0 ? values[5] / smallest_kept : 0.0;
   out.leastAxisMotion = std::acos(std::clamp(1.0 - std::max(values[0], 0.0) / n, -1.0, 1.0));
-  const double squared = x.dot(system.normal * x) - 2.0 * system.rhs.dot(x) +
+  const double squared = x.dot(normal * x) - 2.0 * system.rhs.dot(x) +
                          system.rhsSquaredNorm;
   out.rmsResidual = std::sqrt(std::max(squared, 0.0) / n);
   out.inParent = x.head<3>() + system.origin;

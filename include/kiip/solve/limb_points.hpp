@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Gathers one limb's template and observed markers from a frame into the fixed-size
-// LimbPoints a rotation method fits. Shared by calibration and the per-frame solve.
+// LimbPoints a rotation method fits, and fits them all. Shared by calibration and the
+// per-frame solve.
 #pragma once
 
+#include <array>
 #include <cstddef>
 
 #include "kiip/core/marker.hpp"
@@ -38,5 +40,69 @@ void gatherLimbPoints(std::size_t limb, const MarkerFrame<FrameScalar, Capacity>
     points.observed[slot] = marker.position.template cast<S>();
   }
 }
+
+/// The rotation method's set-up of one limb's template, `Rotation::Reference<S, N>` where it
+/// has one (SvdRotation), else an empty placeholder.
+template <class Rotation, class S, int N>
+struct RotationReference {
+  struct type {};
+};
+template <class Rotation, class S, int N>
+  requires requires { typename Rotation::template Reference<S, N>; }
+struct RotationReference<Rotation, S, N> {
+  using type = typename Rotation::template Reference<S, N>;
+};
+
+/// Fits every limb of `Topology` to a frame, all at once where the rotation method can
+/// (Rotation::fitMany, with the templates prepared once per set of templates), else one
+/// after another. Fixed-size: never allocates.
+template <class Rotation, class S, class Topology>
+class AllLimbFits {
+ public:
+  using Traits = TopologyTraits<Topology>;
+  using Points = LimbPointsOf<S, Topology>;
+  using Fits = std::array<RigidFit<S>, Traits::limbCount>;
+
+  /// Call whenever the templates change (set-up, not the frame path).
+  template <class Templates>
+  void setTemplates(const Templates& templates) noexcept {
+    if constexpr (requires { Rotation::reference(points_[0]); }) {
+      for (std::size_t l = 0; l < Traits::limbCount; ++l) {
+        Points& p = points_[l];
+        p.size = Traits::limbMarkers[l];
+        for (int i = 0; i < p.size; ++i)
+          p.reference[static_cast<std::size_t>(i)] =
+              templates[static_cast<std::size_t>(Traits::markerOffset[l] + i)].template cast<S>();
+        references_[l] = Rotation::reference(p);
+      }
+    }
+  }
+
+  /// Fits every limb of `frame` against `templates` (the ones last given to setTemplates).
+  template <class FrameScalar, std::size_t Capacity, class Templates>
+  void fit(const MarkerFrame<FrameScalar, Capacity>& frame, const Templates& templates,
+           Fits& fits) noexcept {
+    for (std::size_t l = 0; l < Traits::limbCount; ++l)
+      gatherLimbPoints<Topology, S>(l, frame, templates, points_[l]);
+    if constexpr (requires { Rotation::fitMany(points_, references_, fits); }) {
+      Rotation::fitMany(points_, references_, fits);
+    } else if constexpr (requires { Rotation::fitMany(points_, fits); }) {
+      Rotation::fitMany(points_, fits);
+    } else {
+      for (std::size_t l = 0; l < Traits::limbCount; ++l) Rotation::fit(points_[l], fits[l]);
+    }
+  }
+
+  /// The points of the last fit, by limb.
+  [[nodiscard]] const std::array<Points, Traits::limbCount>& points() const noexcept {
+    return points_;
+  }
+
+ private:
+  std::array<Points, Traits::limbCount> points_{};
+  std::array<typename RotationReference<Rotation, S, limbPointCapacity<Topology>>::type,
+             Traits::limbCount>
+      references_{};
+};
 
 }  // namespace kiip

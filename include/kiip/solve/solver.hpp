@@ -68,16 +68,9 @@ class ActorSolver {
 
   /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
   /// it has one.
-  template <class R>
-  struct ReferenceOf {
-    struct type {};
-  };
-  template <class R>
-    requires requires { typename R::template Reference<S, limbPointCapacity<Topology>>; }
-  struct ReferenceOf<R> {
-    using type = typename R::template Reference<S, limbPointCapacity<Topology>>;
-  };
-  using References = std::array<typename ReferenceOf<Rotation>::type, limbCount>;
+  using References =
+      std::array<typename RotationReference<Rotation, S, limbPointCapacity<Topology>>::type,
+                 limbCount>;
 
   Calibration<S, Topology> calibration_;
   References references_{};
