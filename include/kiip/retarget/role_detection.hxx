@@ -51,11 +51,11 @@ inline bool contains(std::string_view s, std::string_view part) noexcept {
 /// Words that may follow a glued one-letter side ("LThumb", "lhand", "RHipJoint"). Only
 /// these make a leading l/r a side, so "lowerback" and "lowerneck" stay unsided.
 inline bool startsWithLimbWord(std::string_view lower) noexcept {
-  constexpr std::array<std::string_view, 30> words{
+  constexpr std::array<std::string_view, 31> words{
       "hip",    "upleg",  "upperleg", "thigh",   "leg",      "knee",   "shin",  "calf",
       "ankle",  "foot",   "toe",      "ball",    "collar",   "clavicle", "shoulder", "arm",
       "uparm",  "upperarm", "forearm", "lowerarm", "elbow",   "wrist",  "hand",  "finger",
-      "thumb",  "index",  "middle",   "ring",    "pinky",    "little"};
+      "thumb",  "index",  "middle",   "ring",    "pinky",    "little", "shldr"};
   for (std::string_view w : words)
     if (startsWith(lower, w)) return true;
   return false;
@@ -66,7 +66,7 @@ inline NameKind kindOfWord(std::string_view base) noexcept {
     std::string_view word;
     NameKind kind;
   };
-  constexpr std::array<Entry, 46> table{{
+  constexpr std::array<Entry, 47> table{{
       {"hips", NameKind::Hips},        {"pelvis", NameKind::Hips},
       {"hip", NameKind::HipWord},      {"spine", NameKind::Spine},
       {"lowerback", NameKind::Spine},  {"back", NameKind::Spine},
@@ -78,7 +78,8 @@ inline NameKind kindOfWord(std::string_view base) noexcept {
       {"upperneck", NameKind::Neck},   {"head", NameKind::Head},
       {"clavicle", NameKind::Clavicle}, {"collar", NameKind::Clavicle},
       {"collarbone", NameKind::Clavicle}, {"clav", NameKind::Clavicle},
-      {"shoulder", NameKind::Shoulder}, {"arm", NameKind::UpperArm},
+      {"shoulder", NameKind::Shoulder}, {"shldr", NameKind::Shoulder},
+      {"arm", NameKind::UpperArm},
       {"upperarm", NameKind::UpperArm}, {"uparm", NameKind::UpperArm},
       {"humerus", NameKind::UpperArm}, {"forearm", NameKind::Forearm},
       {"lowerarm", NameKind::Forearm}, {"elbow", NameKind::Forearm},
@@ -162,6 +163,9 @@ inline NameInfo parseJointName(std::string_view name) {
   for (const std::string& w : kept)
     for (char c : w)
       if (!(c >= '0' && c <= '9')) base += c;
+  // DAZ Genesis splits limb bones into "Bend" and "Twist" halves: lShldrBend is the bone.
+  if (base.size() > 4 && std::string_view(base).substr(base.size() - 4) == "bend")
+    base.erase(base.size() - 4);
   if (base.size() >= 3 && std::string_view(base).substr(base.size() - 3) == "end") end = true;
   if (end || base == "headtop" || base == "top") {
     info.kind = NameKind::End;
@@ -172,7 +176,7 @@ inline NameInfo parseJointName(std::string_view name) {
   if (contains(base, "twist") || contains(base, "roll")) {
     if (contains(base, "forearm") || contains(base, "lowerarm") || contains(base, "elbow"))
       info.kind = NameKind::ForearmRoll;
-    else if (contains(base, "arm") || contains(base, "shoulder"))
+    else if (contains(base, "arm") || contains(base, "shoulder") || contains(base, "shldr"))
       info.kind = NameKind::UpperArmRoll;
     return info;
   }
@@ -327,15 +331,23 @@ inline void detectRoles(Character& character) {
   }
 
   // The centre line.
+  int chest = -1;
+  if (arm_root[0] >= 0 && arm_root[1] >= 0) chest = search.commonAncestor(arm_root[0], arm_root[1]);
   int hips = -1;
-  if (thigh[0] >= 0 && thigh[1] >= 0) hips = search.commonAncestor(thigh[0], thigh[1]);
+  if (thigh[0] >= 0 && thigh[1] >= 0) {
+    hips = search.commonAncestor(thigh[0], thigh[1]);
+    // A pelvis bone that carries only the legs (DAZ's pelvis beside the abdomen under
+    // "hip") is not the hips: those sit where legs and spine meet.
+    if (hips >= 0 && chest >= 0 && !search.below(chest, hips)) {
+      const int both = search.commonAncestor(hips, chest);
+      if (both >= 0 && both != chest) hips = both;
+    }
+  }
   if (hips < 0) hips = search.closest(-1, std::array<NameKind, 1>{NameKind::Hips}, -1);
   if (hips < 0) hips = 0;
   if (character.joints[static_cast<std::size_t>(hips)].role != SkeletonRole::None) hips = 0;
   give(hips, SkeletonRole::Hips);
 
-  int chest = -1;
-  if (arm_root[0] >= 0 && arm_root[1] >= 0) chest = search.commonAncestor(arm_root[0], arm_root[1]);
   if (chest < 0 || !search.below(chest, hips))
     chest = search.closest(-1, std::array<NameKind, 1>{NameKind::Chest}, hips);
   if (chest >= 0 && character.joints[static_cast<std::size_t>(chest)].role != SkeletonRole::None)

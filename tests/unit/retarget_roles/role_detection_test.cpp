@@ -493,3 +493,76 @@ BOOST_AUTO_TEST_CASE(describe_lists_found_and_missing) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(role_detection_more)
+
+BOOST_AUTO_TEST_CASE(daz_genesis_bend_and_twist) {
+  // DAZ Genesis 8 (centimetres): "hip" is the root; pelvis carries only the legs, beside
+  // the abdomen, so the hips are "hip". Bend halves are the bones, Twist halves the rolls.
+  const std::vector<RoleJoint> daz = {
+      {"hip", "", 0, 105, 0, "hips"},
+      {"pelvis", "hip", 0, -1.5, 0, "none"},
+      {"lThighBend", "pelvis", 7.6, -8.3, -0.4, "hip_l"},
+      {"lThighTwist", "lThighBend", 0, -20.7, 0, "none"},
+      {"lShin", "lThighTwist", 0, -24.5, 0.7, "knee_l"},
+      {"lFoot", "lShin", 0, -43.7, -3.1, "ankle_l"},
+      {"lMetatarsals", "lFoot", 0, -5.4, 2.5, "none"},
+      {"lToe", "lFoot", 0, -7.2, 13.5, "toe_l"},
+      {"rThighBend", "pelvis", -7.6, -8.3, -0.4, "hip_r"},
+      {"rThighTwist", "rThighBend", 0, -20.7, 0, "none"},
+      {"rShin", "rThighTwist", 0, -24.5, 0.7, "knee_r"},
+      {"rFoot", "rShin", 0, -43.7, -3.1, "ankle_r"},
+      {"rToe", "rFoot", 0, -7.2, 13.5, "toe_r"},
+      {"abdomenLower", "hip", 0, 1.2, 0, "spine"},
+      {"abdomenUpper", "abdomenLower", 0, 7.4, 0.9, "spine"},
+      {"chestLower", "abdomenUpper", 0, 8.8, -0.1, "spine"},
+      {"chestUpper", "chestLower", 0, 11.6, -1.8, "chest"},
+      {"neckLower", "chestUpper", 0, 14.6, -2.4, "neck"},
+      {"neckUpper", "neckLower", 0, 4.3, 1.3, "neck"},
+      {"head", "neckUpper", 0, 5.4, 0.2, "head"},
+      {"lCollar", "chestUpper", 3.4, 11.3, -3.3, "clavicle_l"},
+      {"lShldrBend", "lCollar", 12.2, 1.4, 0.7, "shoulder_l"},
+      {"lShldrTwist", "lShldrBend", 13.4, -0.6, -0.3, "upper_arm_roll_l"},
+      {"lForearmBend", "lShldrTwist", 14.1, -0.8, 0.4, "elbow_l"},
+      {"lForearmTwist", "lForearmBend", 12.5, 0, 0.3, "forearm_roll_l"},
+      {"lHand", "lForearmTwist", 12.4, -0.2, 0.4, "wrist_l"},
+      {"lIndex1", "lHand", 8.1, 0.4, 2.4, "none"},
+      {"rCollar", "chestUpper", -3.4, 11.3, -3.3, "clavicle_r"},
+      {"rShldrBend", "rCollar", -12.2, 1.4, 0.7, "shoulder_r"},
+      {"rShldrTwist", "rShldrBend", -13.4, -0.6, -0.3, "upper_arm_roll_r"},
+      {"rForearmBend", "rShldrTwist", -14.1, -0.8, 0.4, "elbow_r"},
+      {"rForearmTwist", "rForearmBend", -12.5, 0, 0.3, "forearm_roll_r"},
+      {"rHand", "rForearmTwist", -12.4, -0.2, 0.4, "wrist_r"},
+  };
+  checkRoles(detected(daz), daz);
+}
+
+BOOST_AUTO_TEST_CASE(poser_bvh) {
+  // Poser's BVH export: hip, abdomen, chest, lCollar, lShldr ("shoulder" below a collar).
+  const std::vector<RoleJoint> poser = {
+      {"hip", "", 0, 40, 0, "hips"},
+      {"abdomen", "hip", 0, 2.1, -0.1, "spine"},
+      {"chest", "abdomen", 0, 4.8, 0.3, "chest"},
+      {"neck", "chest", 0, 5.7, -0.6, "neck"},
+      {"head", "neck", 0, 1.6, 0.3, "head"},
+      {"lCollar", "chest", 0.6, 4.6, -0.4, "clavicle_l"},
+      {"lShldr", "lCollar", 3.1, 0, 0, "shoulder_l"},
+      {"lForeArm", "lShldr", 5.6, 0, 0, "elbow_l"},
+      {"lHand", "lForeArm", 4.8, 0, 0, "wrist_l"},
+      {"rCollar", "chest", -0.6, 4.6, -0.4, "clavicle_r"},
+      {"rShldr", "rCollar", -3.1, 0, 0, "shoulder_r"},
+      {"rForeArm", "rShldr", -5.6, 0, 0, "elbow_r"},
+      {"rHand", "rForeArm", -4.8, 0, 0, "wrist_r"},
+      {"lButtock", "hip", 0.9, -0.3, 0, "none"},
+      {"lThigh", "lButtock", 0.5, -1.6, 0, "hip_l"},
+      {"lShin", "lThigh", 0, -8.3, 0, "knee_l"},
+      {"lFoot", "lShin", 0, -8.2, -0.4, "ankle_l"},
+      {"rButtock", "hip", -0.9, -0.3, 0, "none"},
+      {"rThigh", "rButtock", -0.5, -1.6, 0, "hip_r"},
+      {"rShin", "rThigh", 0, -8.3, 0, "knee_r"},
+      {"rFoot", "rShin", 0, -8.2, -0.4, "ankle_r"},
+  };
+  checkRoles(viaBvh(poser), poser);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
