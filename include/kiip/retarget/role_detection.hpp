@@ -15,7 +15,8 @@ namespace kiip::retarget {
 /// SkeletonRole::None. Roles already set are discarded.
 ///
 /// Names are read with any namespace (`mixamorig:`) and Rigify layer prefix (`DEF-`,
-/// `ORG-`, `MCH-`) removed, without case, the side taken from a `Left`/`Right` or `L`/`R`
+/// `ORG-`, `MCH-`) removed, without leading words that name the rig when the whole name
+/// means nothing (`Character1_LeftUpLeg`, `Bip01 L Thigh`), without case, the side taken from a `Left`/`Right` or `L`/`R`
 /// word at the start (LeftArm, LThumb, lhand) or a separated `l`/`r`/`left`/`right`
 /// anywhere (thigh.L, upperarm_l, Bip01 L Thigh); "lowerback" and "lowerneck" stay on the
 /// centre line; DAZ's "Bend" halves (lShldrBend) are the bone, its "Twist" halves roll

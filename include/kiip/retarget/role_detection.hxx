@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <iterator>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -102,48 +103,11 @@ inline bool isSidedKind(NameKind k) noexcept {
   return k >= NameKind::Clavicle && k <= NameKind::Toe;
 }
 
-/// Reads a joint name: strips a namespace ("mixamorig:"), a Maya path ("|"), a Rigify
-/// layer prefix ("DEF-"), finds the side and what the rest names.
-inline NameInfo parseJointName(std::string_view name) {
+/// What the words of a name (lowercase, separated sides and End words already taken
+/// out) say, given the side found so far.
+inline NameInfo classifyWords(std::vector<std::string> kept, int side, bool end) {
   NameInfo info;
-  const std::size_t cut = name.find_last_of(":|");
-  if (cut != std::string_view::npos) name = name.substr(cut + 1);
-  {
-    const std::string head = lowerCopy(name.substr(0, 4));
-    if (head == "def-" || head == "org-" || head == "mch-" || head == "def_") name.remove_prefix(4);
-  }
-  // Words split at blanks, '_', '.' and '-'.
-  std::vector<std::string_view> words;
-  for (std::size_t at = 0; at < name.size();) {
-    while (at < name.size() && (name[at] == ' ' || name[at] == '_' || name[at] == '.' ||
-                                name[at] == '-' || name[at] == '\t'))
-      ++at;
-    const std::size_t start = at;
-    while (at < name.size() && !(name[at] == ' ' || name[at] == '_' || name[at] == '.' ||
-                                 name[at] == '-' || name[at] == '\t'))
-      ++at;
-    if (at > start) words.push_back(name.substr(start, at - start));
-  }
-  bool end = false;
-  std::vector<std::string> kept;
-  for (std::string_view word : words) {
-    const std::string w = lowerCopy(word);
-    if (w == "l" || w == "left") {
-      info.side = 0;
-      continue;
-    }
-    if (w == "r" || w == "right") {
-      info.side = 1;
-      continue;
-    }
-    if (w == "end" || w == "site" || w == "nub" || w == "endsite") {
-      end = true;
-      continue;
-    }
-    // 3ds Max biped prefixes ("Bip01") name the rig, not the bone.
-    if (startsWith(w, "bip") && w.size() > 3 && w[3] >= '0' && w[3] <= '9') continue;
-    kept.push_back(w);
-  }
+  info.side = side;
   // A side glued to the first word: "LeftArm", "RightUpLeg", "LThumb", "lhand".
   if (info.side < 0 && !kept.empty()) {
     std::string& first = kept.front();
@@ -195,6 +159,60 @@ inline NameInfo parseJointName(std::string_view name) {
   if (info.side < 0 && isSidedKind(kind)) kind = NameKind::Other;
   info.kind = kind;
   return info;
+}
+
+/// Reads a joint name: strips a namespace ("mixamorig:"), a Maya path ("|"), a Rigify
+/// layer prefix ("DEF-"), finds the side and what the rest names.
+inline NameInfo parseJointName(std::string_view name) {
+  NameInfo info;
+  const std::size_t cut = name.find_last_of(":|");
+  if (cut != std::string_view::npos) name = name.substr(cut + 1);
+  {
+    const std::string head = lowerCopy(name.substr(0, 4));
+    if (head == "def-" || head == "org-" || head == "mch-" || head == "def_") name.remove_prefix(4);
+  }
+  // Words split at blanks, '_', '.' and '-'.
+  std::vector<std::string_view> words;
+  for (std::size_t at = 0; at < name.size();) {
+    while (at < name.size() && (name[at] == ' ' || name[at] == '_' || name[at] == '.' ||
+                                name[at] == '-' || name[at] == '\t'))
+      ++at;
+    const std::size_t start = at;
+    while (at < name.size() && !(name[at] == ' ' || name[at] == '_' || name[at] == '.' ||
+                                 name[at] == '-' || name[at] == '\t'))
+      ++at;
+    if (at > start) words.push_back(name.substr(start, at - start));
+  }
+  bool end = false;
+  std::vector<std::string> kept;
+  for (std::string_view word : words) {
+    const std::string w = lowerCopy(word);
+    if (w == "l" || w == "left") {
+      info.side = 0;
+      continue;
+    }
+    if (w == "r" || w == "right") {
+      info.side = 1;
+      continue;
+    }
+    if (w == "end" || w == "site" || w == "nub" || w == "endsite") {
+      end = true;
+      continue;
+    }
+    // 3ds Max biped prefixes ("Bip01") name the rig, not the bone.
+    if (startsWith(w, "bip") && w.size() > 3 && w[3] >= '0' && w[3] <= '9') continue;
+    kept.push_back(w);
+  }
+  // A leading word may name the rig rather than the bone ("Character1_LeftUpLeg"): when
+  // the whole name means nothing, try again without it. Structure keeps helpers found this
+  // way (ik_foot_l) out of the chains.
+  for (std::size_t first = 0; first < kept.size(); ++first) {
+    const NameInfo found = classifyWords(
+        std::vector<std::string>(kept.begin() + static_cast<std::ptrdiff_t>(first), kept.end()),
+        info.side, end);
+    if (found.kind != NameKind::Other || first + 1 == kept.size()) return found;
+  }
+  return classifyWords({}, info.side, end);
 }
 
 /// The hierarchy questions detectRoles asks, answered once.

@@ -276,6 +276,12 @@ const std::vector<RoleJoint> unreal = {
     {"ik_foot_l", "ik_foot_root", 17, -8, 13, "none"},
     {"ik_hand_root", "root", 0, 0, 0, "none"},
     {"ik_hand_gun", "ik_hand_root", -56, 11, 111, "none"},
+    {"ik_hand_l", "ik_hand_gun", 77, 2, -3, "none"},
+    // Unreal 5's corrective helpers.
+    {"upperarm_correctiveRoot_l", "upperarm_l", 0, 0, 0, "none"},
+    {"upperarm_bck_l", "upperarm_correctiveRoot_l", 0, 0, -5, "none"},
+    {"clavicle_pec_l", "clavicle_l", 3, 0, 4, "none"},
+    {"calf_correctiveRoot_l", "calf_l", 0, 0, 0, "none"},
 };
 
 // MotionBuilder / HumanIK: roll joints as children of the limb bone (LeftArmRoll beside
@@ -563,6 +569,40 @@ BOOST_AUTO_TEST_CASE(poser_bvh) {
       {"rFoot", "rShin", 0, -8.2, -0.4, "ankle_r"},
   };
   checkRoles(viaBvh(poser), poser);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(role_detection_prefixes)
+
+BOOST_AUTO_TEST_CASE(motionbuilder_character_prefix) {
+  // MotionBuilder names every bone after its character ("Character1_"); the prefix is read
+  // as the rig's name once the whole name means nothing.
+  const std::vector<RoleJoint> rig = {
+      {"Character1_Reference", "", 0, 0, 0, "none"},
+      {"Character1_Hips", "Character1_Reference", 0, 100, 0, "hips"},
+      {"Character1_Spine", "Character1_Hips", 0, 10, 0, "spine"},
+      {"Character1_Spine1", "Character1_Spine", 0, 12, 0, "chest"},
+      {"Character1_Neck", "Character1_Spine1", 0, 15, 0, "neck"},
+      {"Character1_Head", "Character1_Neck", 0, 10, 0, "head"},
+      {"Character1_LeftShoulder", "Character1_Spine1", 4, 10, 0, "clavicle_l"},
+      {"Character1_LeftArm", "Character1_LeftShoulder", 13, 0, 0, "shoulder_l"},
+      {"Character1_LeftForeArm", "Character1_LeftArm", 28, 0, 0, "elbow_l"},
+      {"Character1_LeftHand", "Character1_LeftForeArm", 26, 0, 0, "wrist_l"},
+      {"Character1_RightShoulder", "Character1_Spine1", -4, 10, 0, "clavicle_r"},
+      {"Character1_RightArm", "Character1_RightShoulder", -13, 0, 0, "shoulder_r"},
+      {"Character1_RightForeArm", "Character1_RightArm", -28, 0, 0, "elbow_r"},
+      {"Character1_RightHand", "Character1_RightForeArm", -26, 0, 0, "wrist_r"},
+      {"Character1_LeftUpLeg", "Character1_Hips", 9, -5, 0, "hip_l"},
+      {"Character1_LeftLeg", "Character1_LeftUpLeg", 0, -42, 0, "knee_l"},
+      {"Character1_LeftFoot", "Character1_LeftLeg", 0, -40, 0, "ankle_l"},
+      {"Character1_LeftToeBase", "Character1_LeftFoot", 0, -6, 13, "toe_l"},
+      {"Character1_RightUpLeg", "Character1_Hips", -9, -5, 0, "hip_r"},
+      {"Character1_RightLeg", "Character1_RightUpLeg", 0, -42, 0, "knee_r"},
+      {"Character1_RightFoot", "Character1_RightLeg", 0, -40, 0, "ankle_r"},
+      {"Character1_RightToeBase", "Character1_RightFoot", 0, -6, 13, "toe_r"},
+  };
+  checkRoles(viaBvh(rig), rig);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
