@@ -67,10 +67,10 @@ struct SvdRotation {
   template <class S, int N>
   static bool fit(const LimbPoints<S, N>& points, RigidFit<S>& out) noexcept {
     Moments<S, N> moments;
-    if (!prepare(points, moments, out)) return false;
-    if (!detail::qcpRotation(moments.m, S(0.5) * moments.g, out.rotation))
-      detail::kabschSvd(moments.m, out.rotation);
-    finish(moments, out);
+    Mat3<S> m;
+    if (!prepare(points, moments, m, out)) return false;
+    if (!detail::qcpRotation(m, S(0.5) * moments.g, out.rotation)) detail::kabschSvd(m, out.rotation);
+    finish(moments, m, out);
     return true;
   }
 
@@ -95,7 +95,7 @@ struct SvdRotation {
     r.size = points.size;
     r.centred = c.reference;
     r.mean = c.mean_ref;
-    const Scatter<S> c_ref(c.reference * c.reference.transpose());
+    const Scatter<S> c_ref(c.reference);
     r.trace = c_ref.trace();
     r.usable = c.count >= 3 && c.mean_ref.allFinite() && c_ref.wellSpread(c.mean_ref, c.count);
     return r;
@@ -131,9 +131,8 @@ struct SvdRotation {
     for (std::size_t i = 0; i < Count; ++i) {
       const bool prepared = references != nullptr && (*references)[i].size == points[i].size &&
                             points[i].visibleCount() == points[i].size;
-      want[i] = prepared ? prepareAllVisible(points[i], (*references)[i], moments[i], out[i])
-                         : prepare(points[i], moments[i], out[i]);
-      m[i] = moments[i].m;
+      want[i] = prepared ? prepareAllVisible(points[i], (*references)[i], moments[i], m[i], out[i])
+                         : prepare(points[i], moments[i], m[i], out[i]);
       e0[i] = S(0.5) * moments[i].g;
     }
     std::array<Mat3<S>, Count> rotation;
@@ -143,25 +142,24 @@ struct SvdRotation {
       if (ok[i]) {
         out[i].rotation = rotation[i];
       } else {
-        detail::kabschSvd(moments[i].m, out[i].rotation);
+        detail::kabschSvd(m[i], out[i].rotation);
       }
-      finish(moments[i], out[i]);
+      finish(moments[i], m[i], out[i]);
     }
   }
 
-  /// What a fit needs of its points: the centred pairs, M = sum a_i b_i^T and
+  /// What a fit needs of its points besides M = sum a_i b_i^T: the centred pairs and
   /// G_ref + G_obs.
   template <class S, int N>
   struct Moments {
     detail::CentredPairs<S, N> c;
-    Mat3<S> m;
     S g;
   };
 
   /// Centres the visible pairs and forms their moments; false (and `out` failed) when the
   /// fit is impossible.
   template <class S, int N>
-  static bool prepare(const LimbPoints<S, N>& points, Moments<S, N>& moments,
+  static bool prepare(const LimbPoints<S, N>& points, Moments<S, N>& moments, Mat3<S>& m,
                       RigidFit<S>& out) noexcept {
     detail::CentredPairs<S, N>& c = moments.c;
     c = detail::centreVisible(points);
@@ -169,9 +167,9 @@ struct SvdRotation {
     if (n < 3) return detail::failFit(out, FitQuality::TooFewPoints);
     if (!c.finite) return detail::failFit(out, FitQuality::Degenerate);
 
-    moments.m = c.reference * c.observed.transpose();  // sum a_i b_i^T
-    const Scatter<S> c_ref(c.reference * c.reference.transpose());
-    const Scatter<S> c_obs(c.observed * c.observed.transpose());
+    m.noalias() = c.reference * c.observed.transpose();  // sum a_i b_i^T
+    const Scatter<S> c_ref(c.reference);
+    const Scatter<S> c_obs(c.observed);
     if (!c_ref.wellSpread(c.mean_ref, n) || !c_obs.wellSpread(c.mean_obs, n))
       return detail::failFit(out, FitQuality::Degenerate);
     moments.g = c_ref.trace() + c_obs.trace();
@@ -182,7 +180,8 @@ struct SvdRotation {
   /// same arithmetic on the observed points, the reference's part done once.
   template <class S, int N>
   static bool prepareAllVisible(const LimbPoints<S, N>& points, const Reference<S, N>& reference,
-                                Moments<S, N>& moments, RigidFit<S>& out) noexcept {
+                                Moments<S, N>& moments, Mat3<S>& m,
+                                RigidFit<S>& out) noexcept {
     detail::CentredPairs<S, N>& c = moments.c;
     const int n = points.size;
     if (n < 3) return detail::failFit(out, FitQuality::TooFewPoints);
@@ -196,8 +195,8 @@ struct SvdRotation {
     if (!reference.usable || !c.finite) return detail::failFit(out, FitQuality::Degenerate);
     for (int i = 0; i < N; ++i)
       c.observed.col(i) = i < n ? Vec3<S>(c.observed.col(i) - c.mean_obs) : Vec3<S>::Zero();
-    moments.m = c.reference * c.observed.transpose();
-    const Scatter<S> c_obs(c.observed * c.observed.transpose());
+    m.noalias() = c.reference * c.observed.transpose();
+    const Scatter<S> c_obs(c.observed);
     if (!c_obs.wellSpread(c.mean_obs, n)) return detail::failFit(out, FitQuality::Degenerate);
     moments.g = reference.trace + c_obs.trace();
     return true;
@@ -205,7 +204,7 @@ struct SvdRotation {
 
   /// Translation, rms and the rest of `out` once out.rotation is set.
   template <class S, int N>
-  static void finish(const Moments<S, N>& moments, RigidFit<S>& out) noexcept {
+  static void finish(const Moments<S, N>& moments, const Mat3<S>& m, RigidFit<S>& out) noexcept {
     const detail::CentredPairs<S, N>& c = moments.c;
     const Mat3<S>& r = out.rotation;
     out.translation = c.mean_obs - r * c.mean_ref;
@@ -214,7 +213,7 @@ struct SvdRotation {
     // to a few nanometres; float would lose half its digits, so it sums the residuals.
     S sum = S(0);
     if constexpr (sizeof(S) >= sizeof(double)) {
-      sum = std::max(S(0), moments.g - S(2) * (r.array() * moments.m.transpose().array()).sum());
+      sum = std::max(S(0), moments.g - S(2) * (r.array() * m.transpose().array()).sum());
     } else {
       sum = (r * c.reference - c.observed).squaredNorm();
     }
@@ -228,8 +227,22 @@ struct SvdRotation {
   struct Scatter {
     S xx, yy, zz, xy, xz, yz;
 
-    explicit Scatter(const Mat3<S>& c) noexcept
-        : xx(c(0, 0)), yy(c(1, 1)), zz(c(2, 2)), xy(c(0, 1)), xz(c(0, 2)), yz(c(1, 2)) {}
+    /// The scatter of the columns of p (centred points). double sums the six distinct
+    /// entries; float takes the whole product, which vectorises four floats wide.
+    template <int N>
+    explicit Scatter(const Eigen::Matrix<S, 3, N>& p) noexcept {
+      if constexpr (sizeof(S) >= sizeof(double)) {
+        xx = p.row(0).squaredNorm();
+        yy = p.row(1).squaredNorm();
+        zz = p.row(2).squaredNorm();
+        xy = p.row(0).dot(p.row(1));
+        xz = p.row(0).dot(p.row(2));
+        yz = p.row(1).dot(p.row(2));
+      } else {
+        const Mat3<S> c = p * p.transpose();
+        xx = c(0, 0), yy = c(1, 1), zz = c(2, 2), xy = c(0, 1), xz = c(0, 2), yz = c(1, 2);
+      }
+    }
     [[nodiscard]] S trace() const noexcept { return xx + yy + zz; }
 
     /// Neither coincident nor collinear; written so that NaN fails. The second invariant

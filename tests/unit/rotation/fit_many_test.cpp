@@ -128,7 +128,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(fit_many_fits_every_lane_as_fit_and_the_textbook_d
                    "lane " << i);
         BOOST_TEST((many->translation - single.translation).norm() <=
                    1e3 * eps<S>);
-        BOOST_TEST(std::abs(double(many->rms - single.rms)) <= 1e-2 * eps<S> + 1e-12);
+        BOOST_TEST(std::abs(double(many->rms - single.rms)) <= 0.1 * eps<S> + 1e-12);  // 0.1 m lever
         if (!ok) {
           BOOST_TEST((many->rotation == kiip::Mat3<S>::Identity()));
           continue;

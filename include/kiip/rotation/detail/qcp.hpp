@@ -300,27 +300,26 @@ template <class S>
 }
 
 /// qcpRotation for `Count` independent fits at once, lane i exactly as
-/// qcpRotation(m[i], e0[i], r[i]) (ok[i] its result) wherever want[i]. The root iterations,
+/// qcpRotation(m[i], e0[i], r[i]) (ok[i] its result) wherever want[i]. float scales m[i]
+/// in place (by 1 / e0[i]), which leaves its optimal rotation unchanged. The root iterations,
 /// a chain of dependent multiplications and divisions in each fit, run side by side, so the
 /// processor overlaps them instead of waiting on one at a time. noexcept, no allocation.
 template <class S, std::size_t Count>
-inline void qcpRotations(const std::array<Mat3<S>, Count>& m, const std::array<S, Count>& e0,
+inline void qcpRotations(std::array<Mat3<S>, Count>& m, const std::array<S, Count>& e0,
                          const std::array<bool, Count>& want, std::array<Mat3<S>, Count>& r,
                          std::array<bool, Count>& ok) noexcept {
-  std::array<Mat3<S>, Count> scaled;
   std::array<S, Count> lambda, inv_dp{};
   std::array<QcpRoot, Count> state;
-  std::array<QcpPolynomial<S>, Count> p{};
+  std::array<QcpPolynomial<S>, Count> p;
   int running = 0;
   for (std::size_t i = 0; i < Count; ++i) {
-    scaled[i] = m[i];
     lambda[i] = e0[i];
     const bool go = want[i] && e0[i] > S(0);
     state[i] = go ? QcpRoot::Running : QcpRoot::Failed;
     running += go ? 1 : 0;
     if (!go) continue;
-    qcpScale(scaled[i], lambda[i]);
-    p[i] = QcpPolynomial<S>(scaled[i]);
+    qcpScale(m[i], lambda[i]);
+    p[i] = QcpPolynomial<S>(m[i]);
   }
   for (int step = 0; step < qcp_max_steps && running > 0; ++step) {
     running = 0;
@@ -332,7 +331,7 @@ inline void qcpRotations(const std::array<Mat3<S>, Count>& m, const std::array<S
   }
   for (std::size_t i = 0; i < Count; ++i)
     ok[i] = (state[i] == QcpRoot::Clean || state[i] == QcpRoot::Noisy) &&
-            qcpEigenvector(p[i], scaled[i], lambda[i], state[i] == QcpRoot::Clean, r[i]);
+            qcpEigenvector(p[i], m[i], lambda[i], state[i] == QcpRoot::Clean, r[i]);
 }
 
 }  // namespace kiip::detail
