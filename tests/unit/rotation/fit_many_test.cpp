@@ -104,6 +104,8 @@ std::array<SvdRotation::Reference<S, 4>, lanes> referencesOf(
 }
 
 template <class S> constexpr double textbook_tol = 1e-11;
+template <class S> constexpr double agree_tol = 1e2 * eps<S>;
+template <> constexpr double agree_tol<float> = 1e-4;
 template <> constexpr double textbook_tol<float> = 5e-4;
 
 }  // namespace
@@ -124,8 +126,10 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(fit_many_fits_every_lane_as_fit_and_the_textbook_d
         BOOST_TEST(many->ok() == ok, "lane " << i);
         BOOST_TEST((many->quality == single.quality), "lane " << i);
         BOOST_TEST(many->used == single.used);
-        BOOST_TEST((many->rotation - single.rotation).norm() <= 1e2 * eps<S>,
-                   "lane " << i);
+        // The same arithmetic, but a compiler may order a lane's sums differently from a
+        // single fit's; float's rounding, amplified by a thin 3-marker cluster, shows it.
+        BOOST_TEST((many->rotation - single.rotation).norm() <= agree_tol<S>,
+                   "lane " << i << ": " << (many->rotation - single.rotation).norm());
         BOOST_TEST((many->translation - single.translation).norm() <=
                    1e3 * eps<S>);
         BOOST_TEST(std::abs(double(many->rms - single.rms)) <= 0.1 * eps<S> + 1e-12);  // 0.1 m lever
@@ -158,7 +162,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(a_reference_of_other_points_is_not_used, S, kiip::
   for (std::size_t i = 0; i < lanes; ++i) {
     RigidFit<S> single;
     BOOST_TEST(SvdRotation::fit(batch[i], single) == prepared[i].ok());
-    BOOST_TEST((prepared[i].rotation - single.rotation).norm() <= 1e2 * eps<S>);
+    BOOST_TEST((prepared[i].rotation - single.rotation).norm() <= agree_tol<S>);
   }
 }
 
