@@ -19,6 +19,7 @@ struct CharacterSpec {
   double scale = 1.0;       ///< every length
   double armScale = 1.0;    ///< arm bones (on top of scale)
   double legScale = 1.0;    ///< leg bones (on top of scale)
+  double shinScale = 1.0;   ///< the shin alone (on top of legScale): other thigh/shin ratio
   double aPoseDegrees = 0;  ///< arms lowered this far about the shoulder at rest
   int spineJoints = 0;      ///< joints between the hips and the chest
   int neckJoints = 0;       ///< joints between the chest and the head
@@ -120,7 +121,10 @@ inline TestCharacter makeCharacter(const synth::Body& body, const CharacterSpec&
   std::vector<Vec3d> bone(items.size()), end_bone(items.size());
   for (std::size_t j = 0; j < items.size(); ++j) {
     const Item& it = items[j];
-    const double g = it.group == 3 && it.parent != hips ? spec.legScale
+    const double shin = it.role == SkeletonRole::AnkleLeft || it.role == SkeletonRole::AnkleRight
+                            ? spec.shinScale
+                            : 1.0;
+    const double g = it.group == 3 && it.parent != hips ? spec.legScale * shin
                      : (it.group == 1 || it.group == 2) && it.role != SkeletonRole::ShoulderLeft &&
                                it.role != SkeletonRole::ShoulderRight
                          ? spec.armScale

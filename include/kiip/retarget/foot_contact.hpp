@@ -18,7 +18,7 @@ struct FootContactOptions {
   double enterSpeed = 0.25;   ///< m/s, smoothed ankle speed
   double exitSpeed = 0.5;
   double minContactSeconds = 0.05;  ///< low and slow this long before contact starts
-  double speedSmoothingSeconds = 0.04;  ///< time constant of the speed filter (noise)
+  double speedSmoothingSeconds = 0.025; ///< time constant of the speed filter (noise)
 };
 
 /// One foot's detector. Feed it the actor's ankle each frame; `inContact()` answers.

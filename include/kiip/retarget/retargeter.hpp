@@ -33,7 +33,8 @@ namespace kiip::retarget {
 struct FootPlantingOptions {
   bool enabled = true;
   FootContactOptions contact;
-  double blendSeconds = 0.1;  ///< pinning blends in and out over this long
+  double blendInSeconds = 0.03;  ///< pinning blends in over this long (the pin starts where the foot is)
+  double blendOutSeconds = 0.1;  ///< and out over this long, back to the free foot
 };
 
 struct RetargetOptions {
@@ -219,6 +220,7 @@ class Retargeter {
     std::array<S, 3> clearance{};
     int pointCount = 0;
     S actorAnkleHeight = S(0);
+    Vec3<S> kneeForward = Vec3<S>::UnitZ();  ///< the facing direction, in the shin's frame
   };
   struct Foot {
     bool contact = false;
@@ -384,6 +386,10 @@ class Retargeter {
         continue;
       }
       const auto a = static_cast<std::size_t>(leg.ankle);
+      // After alignment the character faces +z, as the actor does.
+      const auto knee = static_cast<std::size_t>(leg.knee);
+      leg.kneeForward =
+          ((align[knee] * rest_world_rot_[knee]).transpose() * Vec3d::UnitZ()).cast<S>();
       auto addPoint = [&](const Vec3d& world) {
         if (leg.pointCount >= 3) return;
         const auto i = static_cast<std::size_t>(leg.pointCount++);
@@ -510,11 +516,14 @@ class Retargeter {
       // A new contact pins the foot where it is shown now, so planting starts without a jump.
       if (contact && !foot.contact) foot.pin = free + foot.planting * (foot.pin - free);
       foot.contact = contact;
-      const S blend = options_.footPlanting.blendSeconds > 0.0
-                          ? static_cast<S>(dt / options_.footPlanting.blendSeconds)
-                          : S(1);
+      const double blend_time = contact ? options_.footPlanting.blendInSeconds
+                                        : options_.footPlanting.blendOutSeconds;
+      const S blend = blend_time > 0.0 ? static_cast<S>(dt / blend_time) : S(1);
       foot.planting = std::clamp(foot.planting + (contact ? blend : -blend), S(0), S(1));
-      foot.pin.y() = std::max(foot.pin.y(), lowest);
+      // The pin holds the foot's place on the floor; its height follows the free foot (kept
+      // above the floor), so a heel that lifts may lift and a leg is never asked to reach
+      // further down than the actor's does.
+      foot.pin.y() = free.y();
       const Vec3<S> target = free + foot.planting * (foot.pin - free);
       state.contact = contact;
       state.planting = foot.planting;
@@ -522,9 +531,9 @@ class Retargeter {
       if ((target - ankle).norm() <= S(1e-9) * (S(1) + ankle.norm())) continue;
 
       const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
-      const Vec3<S> forward = limb_delta_[Rig::lowerTorso] * Vec3<S>::UnitZ();
-      const TwoBoneTurn<S> turn = solveTwoBone(out.worldPosition[t], out.worldPosition[k],
-                                               ankle, target, forward);
+      const Vec3<S> forward = out.worldRotation[k] * leg.kneeForward;
+      const TwoBoneTurn<S> turn =
+          solveTwoBone(out.worldPosition[t], out.worldPosition[k], ankle, target, forward);
       out.worldRotation[t] = turn.thigh.toRotationMatrix() * out.worldRotation[t];
       out.worldRotation[k] = turn.shin.toRotationMatrix() * out.worldRotation[k];
       changed = true;

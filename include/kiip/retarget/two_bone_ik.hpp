@@ -21,10 +21,10 @@ struct TwoBoneTurn {
 };
 
 /// Bone lengths come from the current positions (rigid bones). The bend plane is the one
-/// through hip, target and current knee; when the knee is in line with the hip and the
-/// target, `bend_hint` (a direction the knee should point to, e.g. the character's forward)
-/// gives it. The knee never straightens fully (it keeps a hair of bend) so that the plane
-/// stays defined from frame to frame.
+/// through hip, target and current knee, nudged towards `bend_hint` (the way the knee
+/// points, e.g. the shin's forward axis): a bent knee keeps its plane, and a nearly straight
+/// one (whose own plane is undefined and would flip from frame to frame) bends towards the
+/// hint. The knee never straightens fully, so the plane stays defined.
 template <class S>
 [[nodiscard]] TwoBoneTurn<S> solveTwoBone(const Vec3<S>& hip, const Vec3<S>& knee,
                                           const Vec3<S>& ankle, const Vec3<S>& target,
@@ -46,8 +46,9 @@ template <class S>
   out.reached = wanted <= longest && wanted >= shortest;
 
   Vec3<S> bend = upper - upper.dot(u) * u;
-  if (bend.norm() < S(1e-6) * a) bend = bend_hint - bend_hint.dot(u) * u;
-  if (bend.norm() < S(1e-9)) bend = u.unitOrthogonal();
+  const Vec3<S> hint = bend_hint - bend_hint.dot(u) * u;
+  if (hint.norm() > S(1e-9)) bend += S(0.1) * a * hint.normalized();
+  if (bend.norm() < S(1e-9) * a) bend = u.unitOrthogonal();
   bend.normalize();
 
   const S cos_hip = std::clamp((a * a + d * d - b * b) / (S(2) * a * d), S(-1), S(1));

@@ -40,6 +40,9 @@ struct ActorOptions {
   double tissueMm = 0.0;           ///< soft-tissue wobble: clusters slide this far (at most) relative to the bone
   bool hingeKnees = false;         ///< knees move about their flexion axis only (no twist)
   bool hingeElbows = false;        ///< elbows likewise
+  /// The performance walks over planted feet (the stance foot does not slide, the soles stay
+  /// level) instead of gliding along a smooth path; for foot-contact and foot-planting work.
+  bool plantedFeet = false;
 };
 
 enum class Segment { LeadIn, BasePose, Gym, Performance };
@@ -217,7 +220,7 @@ inline Actor::Actor(const ActorOptions& options) : options_(options), rng_(optio
   if (layout_.total() > (std::size_t{1} << 31)) fail("synthetic actor: too many frames");
 
   body_ = Body::make(o.height);
-  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows);
+  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows, o.plantedFeet);
 
   noise_ = o.noiseMm * 1e-3;
   wobble_axis_ = o.tissueMm * 1e-3 / std::sqrt(3.0);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "kiip/core/types.hpp"
@@ -135,9 +136,11 @@ class Motion {
   static constexpr std::size_t signal_count = 3 * joint_count + 6;
 
   Motion() = default;
-  /// Set-up: draws parameters and integrates the performance's travel path.
+  /// Set-up: draws parameters and integrates the performance's travel path. With
+  /// `planted_feet` the travel is instead what the stance foot pushes: a foot on the floor
+  /// stays where it is (a walk rather than a skate, for foot-contact work).
   Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed, bool hinge_knees,
-         bool hinge_elbows);
+         bool hinge_elbows, bool planted_feet = false);
 
   /// The pose at frame k (clamped to the last frame). Never allocates.
   void evaluate(std::size_t k, detail::Pose& pose) const noexcept;
@@ -179,13 +182,21 @@ class Motion {
   std::vector<std::array<double, 2>> path_;  // performance root travel (x, z), per frame
   double rest_ankle_height_ = 0.0;
   double soft_ = 0.008;  // metres: softness of the min over the two ankles' heights
+  bool planted_feet_ = false;
 
   [[nodiscard]] double heading(double t) const noexcept;
+  void plantFeet();
+  /// Weight of the left foot's stance (1: the left foot carries the body), by gait phase.
+  [[nodiscard]] double leftStance(double t) const noexcept {
+    const double phase = detail::two_pi * gait_frequency_ * t + gait_phase_;
+    return 1.0 / (1.0 + std::exp(std::cos(phase) / 0.08));
+  }
+  void levelFeet(detail::Pose& pose) const noexcept;
 };
 
 inline Motion::Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed,
-                      bool hinge_knees, bool hinge_elbows)
-    : body_(body), layout_(layout) {
+                      bool hinge_knees, bool hinge_elbows, bool planted_feet)
+    : body_(body), layout_(layout), planted_feet_(planted_feet) {
   using detail::Fb;
   using detail::Signal;
   const CounterRng rng(seed);
@@ -247,6 +258,35 @@ inline Motion::Motion(const Body& body, const detail::Layout& layout, std::uint6
     x += sx * dt / 3.0;
     z += sz * dt / 3.0;
   }
+  if (planted_feet_) plantFeet();
+}
+
+inline void Motion::plantFeet() {
+  // Walk the body over its feet: each frame, the root moves by minus the horizontal motion of
+  // the stance ankle, so the stance foot does not move. A leg is in stance while its hip
+  // extends (the gait phase's cosine is negative); the weight switches feet smoothly over a
+  // few frames at double support, where both feet are equally low.
+  using detail::Fb;
+  std::vector<std::array<double, 2>> path(path_.size(), {0.0, 0.0});
+  for (auto& p : path_) p = {0.0, 0.0};
+  std::array<Vec3d, 2> previous{Vec3d::Zero(), Vec3d::Zero()};
+  double x = 0.0, z = 0.0;
+  detail::Pose pose;
+  for (std::size_t k = 0; k < path_.size(); ++k) {
+    const double t = static_cast<double>(k) / layout_.rate;
+    Angles a;
+    performanceAngles(t, k, a);
+    forwardKinematics(a, pose);
+    const Vec3d left = pose.joints[Fb::ankle[0]], right = pose.joints[Fb::ankle[1]];
+    if (k > 0) {
+      const double w = leftStance(t);
+      x -= w * (left.x() - previous[0].x()) + (1.0 - w) * (right.x() - previous[1].x());
+      z -= w * (left.z() - previous[0].z()) + (1.0 - w) * (right.z() - previous[1].z());
+    }
+    path[k] = {x, z};
+    previous = {left, right};
+  }
+  path_ = std::move(path);
 }
 
 inline double Motion::heading(double t) const noexcept {
@@ -341,9 +381,9 @@ inline void Motion::performanceAngles(double t, std::size_t frame, Angles& a) co
   a.pitch = e * (2.0 * std::sin(2.0 * phase) + 3.0 * perform_[r + 1].value(t)) * deg;
   a.roll = e * (3.0 * std::sin(2.0 * phase) + 3.0 * perform_[r + 2].value(t)) * deg;
   const std::size_t k = frame < path_.size() ? frame : path_.size() - 1;
-  a.offset = Vec3d(path_[k][0], 0.0, path_[k][1]) +
-             e * scale_ * Vec3d(0.01 * perform_[r + 3].value(t), 0.0,
-                                0.01 * perform_[r + 5].value(t));
+  a.offset = Vec3d(path_[k][0], 0.0, path_[k][1]);
+  if (!planted_feet_)
+    a.offset += e * scale_ * Vec3d(0.01 * perform_[r + 3].value(t), 0.0, 0.01 * perform_[r + 5].value(t));
 }
 
 inline void Motion::evaluate(std::size_t k, detail::Pose& pose) const noexcept {
@@ -360,6 +400,7 @@ inline void Motion::evaluate(std::size_t k, detail::Pose& pose) const noexcept {
     performanceAngles(static_cast<double>(k - layout_.performanceBegin()) / rate,
                       k - layout_.performanceBegin(), a);
   forwardKinematics(a, pose);
+  if (performing && planted_feet_) levelFeet(pose);
   if (performing) {
     // Stand on the lower foot: lift or lower everything so that the lower ankle (a smooth
     // minimum of the two) is at its rest height. Zero in the T-pose, so the walk starts
@@ -373,6 +414,21 @@ inline void Motion::evaluate(std::size_t k, detail::Pose& pose) const noexcept {
     const Vec3d up(0.0, shift, 0.0);
     for (auto& d : pose.d) d += up;
     for (auto& j : pose.joints) j += up;
+  }
+}
+
+inline void Motion::levelFeet(detail::Pose& pose) const noexcept {
+  // Flat-footed: each sole stays level (keeping its heading), so a foot on the floor
+  // neither digs its toes in nor lifts its heel, and a swinging foot clears the floor.
+  using detail::Fb;
+  for (std::size_t side = 0; side < 2; ++side) {
+    const std::size_t foot = Fb::foot[side], shin = Fb::lower_leg[side];
+    const std::size_t ankle = Fb::ankle[side];
+    const Eigen::Quaterniond level =
+        Eigen::Quaterniond::FromTwoVectors(pose.R[foot] * Vec3d::UnitY(), Vec3d::UnitY());
+    pose.R[foot] = level.toRotationMatrix() * pose.R[foot];
+    pose.local[ankle] = pose.R[shin].transpose() * pose.R[foot];
+    pose.d[foot] = pose.joints[ankle] - pose.R[foot] * body_.joints[ankle];
   }
 }
 
