@@ -13,8 +13,7 @@
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/synth/actor.hpp>
-
-#include "characters.hpp"
+#include <kiip/synth/character.hpp>
 
 namespace {
 
@@ -127,7 +126,7 @@ BOOST_AUTO_TEST_CASE(feet_stay_on_the_floor_and_planted_feet_stay_put) {
   const WalkTake& take = walk();
   struct Case {
     const char* name;
-    kiip::test::CharacterSpec spec;
+    kiip::synth::CharacterSpec spec;
   };
   const Case cases[] = {
       {"child 0.6x", {.scale = 0.6}},
@@ -137,7 +136,7 @@ BOOST_AUTO_TEST_CASE(feet_stay_on_the_floor_and_planted_feet_stay_put) {
       {"short shins, A-pose", {.shinScale = 0.8, .aPoseDegrees = 45.0, .randomRestRotations = true}},
   };
   for (const Case& c : cases) {
-    const auto tc = kiip::test::makeCharacter(take.actor.body(), c.spec);
+    const auto tc = kiip::synth::makeCharacter(take.actor.body(), c.spec);
     const FootReport r = measure(take, tc.character);
     BOOST_TEST_MESSAGE(c.name << ": " << r.contacts << " contacts, below floor "
                               << r.belowFloor * 1e3 << " mm, slide " << r.slide * 1e3

@@ -13,9 +13,9 @@
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/synth/actor.hpp>
+#include <kiip/synth/character.hpp>
 
 #include "allocation_counter.hpp"
-#include "characters.hpp"
 #include "tolerance.hpp"
 
 namespace {
@@ -133,7 +133,7 @@ BOOST_AUTO_TEST_SUITE(retarget)
 
 BOOST_AUTO_TEST_CASE(own_skeleton_reproduces_the_truth) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(), {});
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(), {});
   rt::Retargeter<double> retargeter(tc.character, take.calibration, noPlanting());
   BOOST_TEST(retargeter.scale() == 1.0, boost::test_tools::tolerance(1e-9));
   auto out = retargeter.makePose();
@@ -165,7 +165,7 @@ BOOST_AUTO_TEST_CASE(own_skeleton_reproduces_the_truth) {
 BOOST_AUTO_TEST_CASE(a_pose_character_follows_a_t_pose_actor) {
   const Take<double>& take = cleanTake();
   for (double degrees : {45.0, 80.0}) {
-    const auto tc = kiip::test::makeCharacter(take.actor.body(), {.aPoseDegrees = degrees});
+    const auto tc = kiip::synth::makeCharacter(take.actor.body(), {.aPoseDegrees = degrees});
     const double worst = worstBoneDirectionDeg(take, tc.character, noPlanting());
     BOOST_TEST_MESSAGE("A-pose " << degrees << " deg: worst bone direction " << worst << " deg");
     BOOST_TEST(worst <= 0.5, "A-pose " << degrees);
@@ -176,7 +176,7 @@ BOOST_AUTO_TEST_CASE(other_proportions_keep_directions_and_scale_the_root) {
   const Take<double>& take = cleanTake();
   struct Case {
     const char* name;
-    kiip::test::CharacterSpec spec;
+    kiip::synth::CharacterSpec spec;
     double legRatio;
   };
   const Case cases[] = {
@@ -185,7 +185,7 @@ BOOST_AUTO_TEST_CASE(other_proportions_keep_directions_and_scale_the_root) {
       {"long arms, short legs", {.armScale = 1.3, .legScale = 0.8}, 0.8},
   };
   for (const Case& c : cases) {
-    const auto tc = kiip::test::makeCharacter(take.actor.body(), c.spec);
+    const auto tc = kiip::synth::makeCharacter(take.actor.body(), c.spec);
     BOOST_TEST_CONTEXT(c.name) {
       BOOST_TEST(worstBoneDirectionDeg(take, tc.character, noPlanting()) <= 0.5);
       rt::Retargeter<double> retargeter(tc.character, take.calibration, noPlanting());
@@ -222,7 +222,7 @@ BOOST_AUTO_TEST_CASE(turned_and_z_up_characters_follow_correctly) {
   const Mat3d facing_back = Eigen::AngleAxisd(3.14159265358979323846, Vec3d::UnitY()).toRotationMatrix();
   const Mat3d odd = Eigen::AngleAxisd(2.0, Vec3d(0.3, -1.0, 0.5).normalized()).toRotationMatrix();
   for (const Mat3d& turn : {z_up, facing_back, odd}) {
-    const auto tc = kiip::test::makeCharacter(
+    const auto tc = kiip::synth::makeCharacter(
         take.actor.body(), {.aPoseDegrees = 30.0, .randomRestRotations = true, .orientation = turn});
     BOOST_TEST(worstBoneDirectionDeg(take, tc.character, noPlanting()) <= 0.5);
   }
@@ -230,7 +230,7 @@ BOOST_AUTO_TEST_CASE(turned_and_z_up_characters_follow_correctly) {
 
 BOOST_AUTO_TEST_CASE(spine_and_neck_chains_share_evenly_and_end_exactly) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(), {.spineJoints = 3, .neckJoints = 2,
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(), {.spineJoints = 3, .neckJoints = 2,
                                                                  .randomRestRotations = true});
   const rt::Character& ch = tc.character;
   rt::Retargeter<double> retargeter(ch, take.calibration, noPlanting());
@@ -276,7 +276,7 @@ BOOST_AUTO_TEST_CASE(spine_and_neck_chains_share_evenly_and_end_exactly) {
 
 BOOST_AUTO_TEST_CASE(roll_joints_take_their_share_of_the_twist) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(),
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(),
                                             {.upperArmRoll = true, .forearmRoll = true});
   const rt::Character& ch = tc.character;
   const auto base = take.actor.truth<double>(take.actor.basePoseFrame());
@@ -326,7 +326,7 @@ BOOST_AUTO_TEST_CASE(roll_joints_take_their_share_of_the_twist) {
 
 BOOST_AUTO_TEST_CASE(no_clavicle_no_neck_still_retargets) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(), {.clavicles = false});
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(), {.clavicles = false});
   BOOST_REQUIRE(tc.character.findRole(SkeletonRole::Neck) < 0);
   BOOST_TEST(worstBoneDirectionDeg(take, tc.character, noPlanting(), false) <= 1.0);
 }
@@ -334,7 +334,7 @@ BOOST_AUTO_TEST_CASE(no_clavicle_no_neck_still_retargets) {
 BOOST_AUTO_TEST_CASE(marker_noise_keeps_local_rotations_close) {
   static const Take<double> noisy({.seed = 4, .gymSeconds = 12.0, .performanceSeconds = 6.0,
                                    .noiseMm = 1.0});
-  const auto tc = kiip::test::makeCharacter(noisy.actor.body(), {});
+  const auto tc = kiip::synth::makeCharacter(noisy.actor.body(), {});
   rt::Retargeter<double> retargeter(tc.character, noisy.calibration, noPlanting());
   auto out = retargeter.makePose();
   double sum = 0.0;
@@ -356,7 +356,7 @@ BOOST_AUTO_TEST_CASE(marker_noise_keeps_local_rotations_close) {
 
 BOOST_AUTO_TEST_CASE(a_lost_limb_holds_and_says_so) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(), {});
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(), {});
   rt::Retargeter<double> retargeter(tc.character, take.calibration);
   auto out = retargeter.makePose();
   retargeter.retarget(take.poses[10], out);
@@ -380,7 +380,7 @@ BOOST_AUTO_TEST_CASE(a_lost_limb_holds_and_says_so) {
 
 BOOST_AUTO_TEST_CASE(retarget_does_not_allocate) {
   const Take<double>& take = cleanTake();
-  const auto tc = kiip::test::makeCharacter(take.actor.body(), {.spineJoints = 3, .neckJoints = 2,
+  const auto tc = kiip::synth::makeCharacter(take.actor.body(), {.spineJoints = 3, .neckJoints = 2,
                                                                  .upperArmRoll = true});
   rt::Retargeter<double> d(tc.character, take.calibration);
   rt::Retargeter<float> f(tc.character, take.calibration.cast<float>());

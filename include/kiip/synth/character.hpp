@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Test characters built from the synthetic actor's own skeleton: the same proportions, or
-// scaled, A-posed, turned, with more or fewer spine, neck, clavicle and roll joints, and
-// with arbitrary rest rotations. Each joint remembers which actor joint it stands on.
+// Synthetic characters built from the synthetic actor's own skeleton, for retargeting demos,
+// tests and benchmarks: the same proportions, or scaled, A-posed, turned, with more or fewer
+// spine, neck, clavicle, roll and finger joints, and arbitrary rest rotations. Set-up code.
 #pragma once
 
 #include <cmath>
@@ -10,10 +10,10 @@
 
 #include <Eigen/Geometry>
 
-#include <kiip/retarget/character.hpp>
-#include <kiip/synth/body.hpp>
+#include "kiip/retarget/character.hpp"
+#include "kiip/synth/body.hpp"
 
-namespace kiip::test {
+namespace kiip::synth {
 
 struct CharacterSpec {
   double scale = 1.0;       ///< every length
@@ -26,19 +26,23 @@ struct CharacterSpec {
   bool clavicles = true;
   bool upperArmRoll = false;  ///< a roll joint half way down the upper arm (on the chain)
   bool forearmRoll = false;
+  int fingerJoints = 0;       ///< per hand: five fingers of this many joints each
   bool randomRestRotations = false;  ///< rest rotations that are not the identity
   unsigned seed = 1;
   Mat3d orientation = Mat3d::Identity();  ///< the whole character turned at rest
 };
 
-struct TestCharacter {
+/// A character and, per joint, what it stands on in the actor.
+struct SyntheticCharacter {
   retarget::Character character;
-  std::vector<int> actorJoint;  ///< FullBody joint at the same place in the identity case, -1 if none
-  std::vector<int> hipsIsPelvis;  ///< 1 for the hips (the actor's pelvis centre)
+  std::vector<int> actorJoint;  ///< FullBody joint at the same place with the default spec, -1 if none
+  std::vector<int> hipsIsPelvis;  ///< 1 for the hips (at the actor's pelvis centre)
 };
 
-inline TestCharacter makeCharacter(const synth::Body& body, const CharacterSpec& spec) {
-  using synth::detail::Fb;
+/// The actor's skeleton as a character (names like `shoulder_l`, metres, feet on y = 0),
+/// changed as `spec` says. With the default spec its rest pose is the actor's base pose.
+inline SyntheticCharacter makeCharacter(const Body& body, const CharacterSpec& spec = {}) {
+  using detail::Fb;
   using retarget::CharacterJoint;
   struct Item {
     std::string name;
@@ -102,7 +106,21 @@ inline TestCharacter makeCharacter(const synth::Body& body, const CharacterSpec&
     Item& w = items[static_cast<std::size_t>(wrist)];
     w.hasEnd = true;
     w.end = w.position + (J[Fb::wrist[s]] - J[Fb::elbow[s]]).normalized() *
-                             synth::Proportions::hand_length * H;
+                             Proportions::hand_length * H;
+    const Vec3d along = (J[Fb::wrist[s]] - J[Fb::elbow[s]]).normalized();
+    for (int f = 0; f < (spec.fingerJoints > 0 ? 5 : 0); ++f) {
+      int finger_parent = wrist;
+      Vec3d at = J[Fb::wrist[s]] + 0.4 * Proportions::hand_length * H * along +
+                 Vec3d(0.0, 0.0, (f - 2) * 0.011 * H);
+      for (int i = 0; i < spec.fingerJoints; ++i) {
+        finger_parent = add("finger" + std::to_string(f + 1) + "_" + std::to_string(i + 1) + side,
+                            finger_parent, SkeletonRole::None, at, arm, -1);
+        at += (0.6 / spec.fingerJoints) * Proportions::hand_length * H * along;
+      }
+      Item& tip = items[static_cast<std::size_t>(finger_parent)];
+      tip.hasEnd = true;
+      tip.end = at;
+    }
     const int thigh = add("hip" + side, hips, SidedRoles::hip[s], J[Fb::hip[s]], 3,
                           static_cast<int>(Fb::hip[s]));
     const int knee = add("knee" + side, thigh, SidedRoles::knee[s], J[Fb::knee[s]], 3,
@@ -165,7 +183,7 @@ inline TestCharacter makeCharacter(const synth::Body& body, const CharacterSpec&
     e[j] = spec.orientation * (spec.scale * e[j]);
   }
 
-  TestCharacter out;
+  SyntheticCharacter out;
   std::vector<Mat3d> world(items.size());
   unsigned state = spec.seed * 2654435761U + 1U;
   auto uniform = [&state] {
@@ -200,4 +218,4 @@ inline TestCharacter makeCharacter(const synth::Body& body, const CharacterSpec&
   return out;
 }
 
-}  // namespace kiip::test
+}  // namespace kiip::synth
