@@ -1,7 +1,7 @@
 # The kiip command-line tool: info, synth, solve (and demo, in demo.cpp). It lands in
 # <build>/bin/kiip. Topology: FullBody. The target is kiip_tool because `kiip` is the
 # header-only library's target; the executable is still called kiip.
-add_executable(kiip_tool main.cpp cli.cpp info.cpp synth.cpp solve.cpp demo.cpp)
+add_executable(kiip_tool main.cpp cli.cpp info.cpp synth.cpp solve.cpp demo.cpp character.cpp)
 target_link_libraries(kiip_tool PRIVATE kiip::kiip kiip_project_options)
 set_target_properties(kiip_tool PROPERTIES OUTPUT_NAME kiip
   RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

@@ -1,32 +1,68 @@
 // SPDX-License-Identifier: MIT
 // `kiip info FILE`: what a C3D or TRC file holds, as Kiip reads it: format, rate, frames,
-// units, axes (and how Kiip maps them), and every marker with its gaps.
+// units, axes (and how Kiip maps them), and every marker with its gaps; for a BVH file, the
+// character Kiip would retarget onto: its joints and roles, as a role mapping file.
 #include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include <kiip/retarget/character_bvh.hpp>
+#include <kiip/retarget/role_detection.hpp>
+#include <kiip/retarget/role_map.hpp>
+
+#include "character.hpp"
 #include "cli.hpp"
 
 namespace kiip::cli {
 
 const char* const infoHelp =
     "usage: kiip info FILE.(c3d|trc) [--up y|z]\n"
+    "       kiip info CHAR.bvh [--roles FILE]\n"
     "\n"
     "Describes a marker file: format, frame rate, frames and duration, units, axes (and\n"
     "how Kiip maps them into its y-up frame), then every marker with its label, the frames\n"
     "it is missing in, its number of gaps and its longest gap.\n"
     "\n"
+    "For a BVH file: the character `kiip solve --character` would retarget onto: joints,\n"
+    "frames, the roles found from the joint names, and those roles as a role mapping file\n"
+    "(lines after 'mapping file:'), ready to edit and give back with --roles.\n"
+    "\n"
     "options:\n"
     "  --up y|z   the file's up axis (default: C3D from POINT:Y_SCREEN, z-up without it;\n"
     "             TRC y-up)\n"
+    "  --roles FILE  (BVH) the roles from this mapping file instead of from the names\n"
     "  --help     this text\n";
 
+namespace {
+
+int describeCharacter(const std::string& path, const std::optional<std::string>& roles) {
+  const io::BvhFile file = io::readBvh(path);
+  retarget::Character character =
+      retarget::characterFromBvh(file, {.restFrame = -1, .detectRoles = !roles});
+  if (roles) retarget::readRoleMap(character, *roles);
+  std::printf("file: %s\n", path.c_str());
+  std::printf("format: BVH (%zu joints, %zu frames at %g Hz)\n", file.joints.size(), file.frames,
+              file.frameTime > 0.0 ? 1.0 / file.frameTime : 0.0);
+  const std::string mapping = retarget::formatRoleMap(character);
+  std::fputs(retarget::describeRoles(character).c_str(), stdout);
+  std::printf("mapping file:\n%s", mapping.c_str());
+  return 0;
+}
+
+}  // namespace
+
 int runInfo(int argc, char** argv) {
-  std::vector<Option> options{{"up"}};
+  std::vector<Option> options{{"up"}, {"roles"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no FILE given");
   if (positional.size() > 1) throw UsageError("one FILE only, found '" + positional[1] + "'");
+  const Option& roles = option(options, "roles");
+  if (extensionOf(positional[0]) == "bvh") {
+    if (option(options, "up").given) throw UsageError("--up is for marker files, not BVH");
+    return describeCharacter(positional[0], roles.value);
+  }
+  if (roles.given) throw UsageError("--roles is for a BVH file");
   const InputFile in = readInput(positional[0], upOption(option(options, "up")));
   const io::MarkerTrajectories& t = in.trajectories;
   const std::size_t frames = t.frameCount();

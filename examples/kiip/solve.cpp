@@ -2,7 +2,8 @@
 // `kiip solve INPUT --markerset FILE (--gym START:END | --load-calibration FILE)`:
 // calibrates from a gym range of the take (or loads a saved calibration), solves every
 // frame, prints the calibration report and a summary, and writes joints CSV, BVH and the
-// calibration file on request.
+// calibration file on request. With --character CHAR.bvh the BVH is that character,
+// retargeted from the solved actor, instead of the actor's skeleton.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,10 +18,13 @@
 #include <kiip/io/calibration_file.hpp>
 #include <kiip/io/frames.hpp>
 #include <kiip/io/marker_set.hpp>
+#include <kiip/retarget/character_bvh_writer.hpp>
+#include <kiip/retarget/retargeter.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/version.hpp>
 
+#include "character.hpp"
 #include "cli.hpp"
 
 namespace kiip::cli {
@@ -30,6 +34,7 @@ const char* const solveHelp =
     "                  (--gym START:END | --load-calibration FILE)\n"
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
+    "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
     "\n"
     "Calibrates the actor (topology FullBody: 17 limbs, 16 joints, 62 markers) from a gym\n"
     "range of the take, or loads a saved calibration, then solves every frame. Prints the\n"
@@ -47,12 +52,22 @@ const char* const solveHelp =
     "  --joints OUT.csv         joint centres: frame,time,<joint>.x,<joint>.y,<joint>.z,...\n"
     "                           in the input file's axes and units; empty where not\n"
     "                           calculated\n"
-    "  --bvh OUT.bvh            the solved actor as BVH (y-up, the input file's units)\n"
+    "  --bvh OUT.bvh            the solved actor as BVH (y-up, the input file's units);\n"
+    "                           with --character, the character retargeted instead\n"
     "  --save-calibration FILE  save the calibration (bit-exact) for --load-calibration\n"
     "  --rotation svd|triangle  rotation method of the per-frame solve (default svd; the\n"
     "                           calibration always uses svd)\n"
     "  --up y|z                 the input's up axis (default: C3D from POINT:Y_SCREEN, z-up\n"
     "                           without it; TRC y-up)\n"
+    "  --character CHAR.bvh     retarget the solved actor onto the character of this BVH\n"
+    "                           file (its hierarchy, rest pose from the offsets) and write\n"
+    "                           the character to --bvh (y-up, the character's units); the\n"
+    "                           roles found from the joint names and the root scale are\n"
+    "                           printed\n"
+    "  --roles FILE             the character's roles from this mapping file (role: bone\n"
+    "                           name per line; see docs/formats.md) instead of from names\n"
+    "  --no-foot-planting       retarget without foot planting (feet neither pinned nor\n"
+    "                           kept above the floor)\n"
     "  --help                   this text\n";
 
 namespace {
@@ -96,9 +111,16 @@ struct Setup {
   std::size_t gymBegin = 0, gymEnd = 0;
 };
 
+/// What --character asks for.
+struct CharacterTarget {
+  std::string path;
+  retarget::Character character;
+  bool footPlanting = true;
+};
+
 template <class Rotation>
 void solveAll(const Setup& s, const std::string& rotation_name, const Option& joints,
-              const Option& bvh) {
+              const Option& bvh, const std::optional<CharacterTarget>& target) {
   const io::MarkerTrajectories& t = s.in.trajectories;
   const std::size_t frames = t.frameCount();
   const ActorSolver<double, Topology, Rotation> solver(s.calibration);
@@ -107,7 +129,25 @@ void solveAll(const Setup& s, const std::string& rotation_name, const Option& jo
   std::optional<JointsCsv> csv;
   if (joints.value) csv.emplace(*joints.value);
   std::optional<io::ActorBvhWriter<double, Topology>> bvh_writer;
-  if (bvh.value) bvh_writer.emplace(s.calibration, 1.0 / t.rate, 1.0 / s.coords.metresPerUnit);
+  if (bvh.value && !target)
+    bvh_writer.emplace(s.calibration, 1.0 / t.rate, 1.0 / s.coords.metresPerUnit);
+  // The character: set up once, before the frame loop.
+  std::optional<retarget::Retargeter<double, Topology>> retargeter;
+  std::optional<retarget::CharacterPose<double>> character_pose;
+  std::optional<retarget::CharacterBvhWriter> character_writer;
+  std::optional<FootFigures> feet;
+  double retarget_seconds = 0.0;
+  if (target) {
+    retarget::RetargetOptions options;
+    options.footPlanting.enabled = target->footPlanting;
+    retargeter.emplace(target->character, s.calibration, options);
+    character_pose.emplace(retargeter->makePose());
+    character_writer.emplace(target->character, 1.0 / t.rate);
+    feet.emplace(target->character, options.characterFloorHeight, ankleClearances(*retargeter));
+    printCharacter(target->character, "'" + target->path + "'", retargeter->scale(),
+                   "character units");
+    std::fflush(stdout);
+  }
 
   std::array<std::size_t, J> calculated{};
   std::size_t any = 0, every = 0, failed = 0;
@@ -140,11 +180,20 @@ void solveAll(const Setup& s, const std::string& rotation_name, const Option& jo
       csv->endRow();
     }
     if (bvh_writer) bvh_writer->addFrame(pose);
+    if (retargeter) {
+      const auto retarget_begin = std::chrono::steady_clock::now();
+      retargeter->retarget(pose, *character_pose);
+      retarget_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - retarget_begin).count();
+      character_writer->addFrame(*character_pose);
+      feet->add(*character_pose);
+    }
     progress.update(k + 1);
   }
   progress.finish();
   if (csv) csv->close();
   if (bvh_writer) io::writeBvh(*bvh.value, bvh_writer->file());
+  if (character_writer) io::writeBvh(*bvh.value, character_writer->file());
 
   std::size_t total = 0;
   for (std::size_t c : calculated) total += c;
@@ -165,8 +214,18 @@ void solveAll(const Setup& s, const std::string& rotation_name, const Option& jo
     std::printf("  calibration time: %.3f ms\n", s.calibrationMs);
   std::printf("  solve time: %.3f us per frame\n",
               frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0);
+  if (retargeter) {
+    std::printf("retarget: %zu frames onto %zu character joints, %.3f us per frame\n", frames,
+                target->character.size(),
+                frames > 0 ? retarget_seconds * 1e6 / static_cast<double>(frames) : 0.0);
+    printFootFigures(*feet, target->footPlanting, 1.0, "character units");
+  }
   if (joints.value) std::printf("wrote %s (joints)\n", joints.value->c_str());
-  if (bvh.value) std::printf("wrote %s (BVH, y-up, %s)\n", bvh.value->c_str(), t.units.c_str());
+  if (bvh.value && target)
+    std::printf("wrote %s (character BVH, %zu joints, y-up, the character's units)\n",
+                bvh.value->c_str(), target->character.size());
+  else if (bvh.value)
+    std::printf("wrote %s (BVH, y-up, %s)\n", bvh.value->c_str(), t.units.c_str());
 }
 
 }  // namespace
@@ -174,7 +233,8 @@ void solveAll(const Setup& s, const std::string& rotation_name, const Option& jo
 int runSolve(int argc, char** argv) {
   std::vector<Option> options{{"markerset"}, {"gym"},  {"load-calibration"}, {"base-pose"},
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
-                              {"up"}};
+                              {"up"},        {"character"}, {"roles"},
+                              {"no-foot-planting", false}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
   if (positional.size() > 1) throw UsageError("one INPUT file only, found '" + positional[1] + "'");
@@ -205,6 +265,16 @@ int runSolve(int argc, char** argv) {
   const std::optional<io::UpAxis> up = upOption(option(options, "up"));
   if (extensionOf(positional[0]) != "c3d" && extensionOf(positional[0]) != "trc")
     throw UsageError("'" + positional[0] + "': the input must be a .c3d or .trc file");
+  const Option& character = option(options, "character");
+  const Option& roles = option(options, "roles");
+  const Option& no_planting = option(options, "no-foot-planting");
+  if (roles.given && !character.given) throw UsageError("--roles needs --character CHAR.bvh");
+  if (no_planting.given && !character.given)
+    throw UsageError("--no-foot-planting needs --character CHAR.bvh");
+  if (character.given && !option(options, "bvh").given)
+    throw UsageError("--character needs --bvh OUT.bvh (where to write the character)");
+  if (character.value && extensionOf(*character.value) != "bvh")
+    throw UsageError("--character: '" + *character.value + "' must be a .bvh file");
 
   // From here on, failures are failed runs (exit 1).
   Setup s;
@@ -215,6 +285,13 @@ int runSolve(int argc, char** argv) {
   s.coords = io::fileCoordinates(t, s.in.axes);
   const io::MarkerSet<Topology> set = io::readMarkerSet<Topology>(*markerset.value);
   s.columns = io::mapMarkers(set, t.labels);
+  std::optional<CharacterTarget> target;
+  if (character.value) {
+    target.emplace();
+    target->path = *character.value;
+    target->character = loadCharacter(*character.value, roles.value);
+    target->footPlanting = !no_planting.given;
+  }
   const std::size_t frames = t.frameCount();
   std::printf("input: %s (%s, %zu frames at %g Hz, %s, %s-up from %s)\n", s.in.path.c_str(),
               s.in.format.c_str(), frames, t.rate, t.units.c_str(),
@@ -288,9 +365,10 @@ int runSolve(int argc, char** argv) {
 
   std::fflush(stdout);
   if (rotation == "svd")
-    solveAll<SvdRotation>(s, rotation, option(options, "joints"), option(options, "bvh"));
+    solveAll<SvdRotation>(s, rotation, option(options, "joints"), option(options, "bvh"), target);
   else
-    solveAll<TriangleRotation>(s, rotation, option(options, "joints"), option(options, "bvh"));
+    solveAll<TriangleRotation>(s, rotation, option(options, "joints"), option(options, "bvh"),
+                               target);
   return 0;
 }
 
