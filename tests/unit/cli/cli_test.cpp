@@ -1,12 +1,23 @@
 // SPDX-License-Identifier: MIT
 // Runs the built `kiip` executable: synth -> solve round trips against the synthetic
 // truth (C3D and TRC), exit codes for bad usage (2) and failed runs (1), bit-identical
-// joints from a saved calibration, and the written BVH read back by Kiip's BVH reader.
+// joints from a saved calibration, and the written BVH read back by Kiip's BVH reader;
+// retargeting (--character, --roles, --no-foot-planting) onto synthetic characters written
+// by the test, against the synthetic truth, and `kiip info CHAR.bvh`.
 // The path of the executable comes from examples/kiip/CMakeLists.txt (KIIP_CLI_PATH).
 // Kiip's headers first: trc.hpp calls detail::quoted unqualified, which <iomanip>'s
 // std::quoted (pulled in by <sstream>) would make ambiguous.
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 warns falsely (-Wrestrict, PR 105329) on string concatenations once the BVH and
+// role-map parsers are inlined here.
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
 #include <kiip/io/bvh.hpp>
 #include <kiip/io/trc.hpp>
+#include <kiip/retarget/character_bvh_writer.hpp>
+#include <kiip/retarget/character_pose.hpp>
+#include <kiip/synth/body.hpp>
+#include <kiip/synth/character.hpp>
 #include <kiip/topology/presets.hpp>
 #include <kiip/topology/traits.hpp>
 
@@ -484,6 +495,283 @@ BOOST_AUTO_TEST_CASE(the_bvh_read_back_matches_the_joints_csv) {
       BOOST_TEST(worst < k.tolerance);
     }
   }
+}
+
+namespace {
+
+/// A synthetic character (the actor's skeleton as `spec` changes it) written as a one-frame
+/// BVH at rest; `rename` gives every joint a name no detection can read (j0, j1, ...).
+kiip::retarget::Character writeCharacter(const std::string& name,
+                                         const kiip::synth::CharacterSpec& spec,
+                                         bool rename = false) {
+  kiip::retarget::Character c =
+      kiip::synth::makeCharacter(kiip::synth::Body::make(1.75), spec).character;
+  if (rename)
+    for (std::size_t j = 0; j < c.size(); ++j) c.joints[j].name = "j" + std::to_string(j);
+  kiip::retarget::CharacterBvhWriter writer(c, 1.0 / 30.0);
+  kiip::retarget::CharacterPose<double> rest(c.size());
+  for (std::size_t j = 0; j < c.size(); ++j) {
+    rest.localRotation[j] = c.joints[j].rotation;
+    rest.localTranslation[j] = c.joints[j].offset;
+  }
+  writer.addFrame(rest);
+  kiip::io::writeBvh(at(name), writer.file());
+  return c;
+}
+
+/// The number after `label` in the output, or NaN.
+double numberAfter(const std::string& text, const std::string& label) {
+  const std::size_t at_label = text.find(label);
+  if (at_label == std::string::npos) return missing;
+  std::istringstream in(text.substr(at_label + label.size()));
+  double v = missing;
+  in >> v;
+  return v;
+}
+
+/// The largest angle (degrees) over every frame between a bone of the retargeted character
+/// (BVH joint positions) and the same bone of the actor's truth (clean.trc: y-up, so the
+/// truth's axes are the BVH's). Bones: joint names as makeCharacter gives them (with
+/// `renamed`, joint k is called j<k>: k is the joint's index in `names`) and the FullBody
+/// joints they stand on.
+double worstBoneDeg(const kiip::io::BvhFile& bvh, const Csv& truth, bool arms, bool legs,
+                    const std::vector<std::string>& names, bool renamed = false) {
+  struct Bone {
+    std::string from, to, actorFrom, actorTo;
+  };
+  std::vector<Bone> bones;
+  for (const std::string side : {"_l", "_r"}) {
+    if (arms) {
+      bones.push_back({"clavicle" + side, "shoulder" + side, "sternoclavicular" + side, "shoulder" + side});
+      bones.push_back({"shoulder" + side, "elbow" + side, "shoulder" + side, "elbow" + side});
+      bones.push_back({"elbow" + side, "wrist" + side, "elbow" + side, "wrist" + side});
+    }
+    if (legs) {
+      bones.push_back({"hip" + side, "knee" + side, "hip" + side, "knee" + side});
+      bones.push_back({"knee" + side, "ankle" + side, "knee" + side, "ankle" + side});
+    }
+  }
+  auto bvhIndex = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    BOOST_TEST_REQUIRE((it != names.end()), name);
+    // The writer lists joints depth first: find them by name, not by index.
+    const int j = bvh.findJoint(renamed ? "j" + std::to_string(it - names.begin()) : name);
+    BOOST_TEST_REQUIRE(j >= 0, name);
+    return static_cast<std::size_t>(j);
+  };
+  auto truthColumn = [&](const std::string& joint) {
+    const auto it = std::find(truth.header.begin(), truth.header.end(), joint + ".x");
+    BOOST_TEST_REQUIRE((it != truth.header.end()), joint);
+    return static_cast<std::size_t>(it - truth.header.begin());
+  };
+  BOOST_TEST_REQUIRE(bvh.frames == truth.rows.size());
+  std::vector<Eigen::Isometry3d> world;
+  double worst = 0.0;
+  for (std::size_t f = 0; f < bvh.frames; ++f) {
+    kiip::io::bvhWorldTransforms(bvh, f, world);
+    for (const Bone& b : bones) {
+      const kiip::Vec3d mine =
+          world[bvhIndex(b.to)].translation() - world[bvhIndex(b.from)].translation();
+      const double* p = &truth.rows[f][truthColumn(b.actorFrom)];
+      const double* q = &truth.rows[f][truthColumn(b.actorTo)];
+      const kiip::Vec3d actor(q[0] - p[0], q[1] - p[1], q[2] - p[2]);
+      worst = std::max(worst, std::atan2(mine.cross(actor).norm(), mine.dot(actor)) * 180.0 / 3.14159265358979323846);
+    }
+  }
+  return worst;
+}
+
+std::vector<std::string> namesOf(const kiip::retarget::Character& c) {
+  std::vector<std::string> out;
+  for (const auto& j : c.joints) out.push_back(j.name);
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(solve_retargets_onto_a_character_of_other_proportions) {
+  synth("clean.trc", "");
+  // Centimetres, 0.8x the actor, long arms in an A-pose, a three-joint spine, roll joints and
+  // fingers: nothing like the actor's own skeleton but the roles.
+  const kiip::retarget::Character c = writeCharacter(
+      "child.bvh", {.scale = 80.0, .armScale = 1.2, .aPoseDegrees = 35.0, .spineJoints = 3,
+                    .neckJoints = 2, .upperArmRoll = true, .forearmRoll = true, .fingerJoints = 2});
+  const Run r = solve("clean.trc", "_child", "--gym 0:8 --bvh child_out.bvh --character child.bvh");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  BOOST_TEST(r.err.empty(), r.err);
+  BOOST_TEST(contains(r.out, "character: 'child.bvh', " + std::to_string(c.size()) + " joints"), r.out);
+  BOOST_TEST(contains(r.out, "roles: 25 of 25"), r.out);  // every role, detected from the names
+  BOOST_TEST(contains(r.out, "spine: spine_1, spine_2, spine_3"), r.out);
+  BOOST_TEST(contains(r.out, "foot planting: on"), r.out);
+  BOOST_TEST(contains(r.out, "wrote child_out.bvh (character BVH"), r.out);
+  // Legs of the actor's proportions, 0.8x, in centimetres: 80 character units per metre.
+  const double scale = numberAfter(r.out, "root scale: ");
+  BOOST_TEST_MESSAGE("child 0.8x in cm: root scale " << scale);
+  BOOST_TEST(std::abs(scale - 80.0) < 0.4);
+  // Planting keeps the feet on the floor (1 mm = 0.1 cm).
+  BOOST_TEST(numberAfter(r.out, "max foot below floor: ") <= 0.1);
+
+  const kiip::io::BvhFile bvh = kiip::io::readBvh(at("child_out.bvh"));
+  BOOST_TEST_REQUIRE(bvh.joints.size() == c.size());
+  for (std::size_t j = 0; j < c.size(); ++j) BOOST_TEST(bvh.findJoint(c.joints[j].name) >= 0, c.joints[j].name);
+  BOOST_TEST(std::abs(bvh.frameTime - 1.0 / 120.0) < 1e-15);
+  const Csv truth = readCsv(at("clean_trc.truth.csv"));
+  // The arms follow the actor's (planting moves only the legs).
+  const double arms = worstBoneDeg(bvh, truth, true, false, namesOf(c));
+  BOOST_TEST_MESSAGE("child: worst arm bone direction " << arms << " deg");
+  BOOST_TEST(arms < 1.0);
+  // The hips stand at 0.8x the actor's pelvis height (here: frame 0, the T-pose).
+  const double pelvis_y = 0.5 * (truth.rows[0][2 + 3 * 10 + 1] + truth.rows[0][2 + 3 * 13 + 1]);
+  BOOST_TEST_REQUIRE(T::jointName(10) == "hip_l");
+  BOOST_TEST_REQUIRE(T::jointName(13) == "hip_r");
+  std::vector<Eigen::Isometry3d> world;
+  kiip::io::bvhWorldTransforms(bvh, 0, world);
+  const double hips_y = 0.5 * (world[static_cast<std::size_t>(bvh.findJoint("hip_l"))].translation().y() +
+                               world[static_cast<std::size_t>(bvh.findJoint("hip_r"))].translation().y());
+  BOOST_TEST(std::abs(hips_y - 0.08 * pelvis_y) < 0.2);  // mm -> cm, 0.8x; within 2 mm
+
+  // Without foot planting the legs follow the actor's too, and the arms are unchanged.
+  const Run off = solve("clean.trc", "_child_off",
+                        "--gym 0:8 --bvh child_off.bvh --character child.bvh --no-foot-planting");
+  BOOST_TEST_REQUIRE(off.code == 0, off.err);
+  BOOST_TEST(contains(off.out, "foot planting: off; foot contacts: 0"), off.out);
+  const kiip::io::BvhFile free = kiip::io::readBvh(at("child_off.bvh"));
+  const double all = worstBoneDeg(free, truth, true, true, namesOf(c));
+  BOOST_TEST_MESSAGE("child, no foot planting: worst limb bone direction " << all << " deg");
+  BOOST_TEST(all < 1.0);
+  BOOST_TEST(std::abs(worstBoneDeg(free, truth, true, false, namesOf(c)) - arms) < 1e-6);
+}
+
+BOOST_AUTO_TEST_CASE(roles_come_from_a_mapping_file_when_the_names_mean_nothing) {
+  synth("clean.trc", "");
+  const kiip::retarget::Character named =
+      writeCharacter("named.bvh", {.scale = 1.1, .legScale = 0.9, .aPoseDegrees = 20.0});
+  const kiip::retarget::Character robot =
+      writeCharacter("robot.bvh", {.scale = 1.1, .legScale = 0.9, .aPoseDegrees = 20.0}, true);
+  // Names that mean nothing: no legs found, a one-line reason pointing to --roles.
+  expectFailedRun("solve clean.trc --markerset clean_trc.markers --gym 0:8 --bvh r.bvh --character robot.bvh",
+                  "no legs to retarget onto");
+  expectFailedRun("solve clean.trc --markerset clean_trc.markers --gym 0:8 --bvh r.bvh --character robot.bvh",
+                  "--roles FILE");
+  // The mapping file, written by hand from the joints' true roles.
+  {
+    std::ofstream roles(at("robot.roles"));
+    roles << "# robot.bvh: joint j<k> is the synthetic character's joint k\n";
+    for (std::size_t j = 0; j < named.size(); ++j)
+      if (named.joints[j].role != kiip::SkeletonRole::None)
+        roles << kiip::roleName(named.joints[j].role) << ": j" << j << "\n";
+  }
+  const Run r = solve("clean.trc", "_robot",
+                      "--gym 0:8 --bvh robot_out.bvh --character robot.bvh --roles robot.roles --no-foot-planting");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  BOOST_TEST(contains(r.out, "shoulder_l: j"), r.out);
+  const Csv truth = readCsv(at("clean_trc.truth.csv"));
+  // Bones found through the original names, joint k = j<k>.
+  const double worst =
+      worstBoneDeg(kiip::io::readBvh(at("robot_out.bvh")), truth, true, true, namesOf(named), true);
+  BOOST_TEST_MESSAGE("robot via --roles: worst limb bone direction " << worst << " deg");
+  BOOST_TEST(worst < 1.0);
+  // The same as the named character with detected roles, joint for joint.
+  const Run n = solve("clean.trc", "_named",
+                      "--gym 0:8 --bvh named_out.bvh --character named.bvh --no-foot-planting");
+  BOOST_TEST_REQUIRE(n.code == 0, n.err);
+  const kiip::io::BvhFile a = kiip::io::readBvh(at("robot_out.bvh"));
+  const kiip::io::BvhFile b = kiip::io::readBvh(at("named_out.bvh"));
+  BOOST_TEST_REQUIRE(a.values.size() == b.values.size());
+  double differ = 0.0;
+  for (std::size_t i = 0; i < a.values.size(); ++i) differ = std::max(differ, std::abs(a.values[i] - b.values[i]));
+  BOOST_TEST(differ < 1e-9);
+  (void)robot;
+
+  // `kiip info` prints the roles as a mapping file that gives them back.
+  const Run info = runKiip("info robot.bvh --roles robot.roles");
+  BOOST_TEST_REQUIRE(info.code == 0, info.err);
+  BOOST_TEST(contains(info.out, "format: BVH (" + std::to_string(named.size()) + " joints, 1 frames"), info.out);
+  const std::size_t mapping = info.out.find("mapping file:\n");
+  BOOST_TEST_REQUIRE(mapping != std::string::npos, info.out);
+  std::ofstream(at("robot_again.roles")) << info.out.substr(mapping + 14);
+  const Run again = solve("clean.trc", "_robot_again",
+                          "--gym 0:8 --bvh robot_again.bvh --character robot.bvh --roles robot_again.roles --no-foot-planting");
+  BOOST_TEST_REQUIRE(again.code == 0, again.err);
+  BOOST_TEST((slurp(at("robot_again.bvh")) == slurp(at("robot_out.bvh"))));
+  const Run detected = runKiip("info named.bvh");
+  BOOST_TEST_REQUIRE(detected.code == 0, detected.err);
+  // No spine or neck joints, no roll joints: 25 - 6 roles.
+  BOOST_TEST(contains(detected.out, "roles: 19 of 25"), detected.out);
+  BOOST_TEST(contains(detected.out, "\nknee_r: knee_r\n"), detected.out);
+}
+
+BOOST_AUTO_TEST_CASE(bad_characters_and_mapping_files_are_clear_errors) {
+  synth("clean.trc", "");
+  writeCharacter("good.bvh", {});
+  const std::string solve_args = "solve clean.trc --markerset clean_trc.markers --gym 0:8 ";
+  expectUsageError(solve_args + "--roles r.txt", "--roles needs --character");
+  expectUsageError(solve_args + "--no-foot-planting", "--no-foot-planting needs --character");
+  expectUsageError(solve_args + "--character good.bvh", "--character needs --bvh OUT.bvh");
+  expectUsageError(solve_args + "--bvh o.bvh --character good.txt", "must be a .bvh file");
+  expectUsageError(solve_args + "--bvh o.bvh --character good.bvh --no-foot-planting=1", "takes no value");
+  expectUsageError("demo --roles r.txt", "--roles needs --character");
+  expectUsageError("demo --character c.c3d", "must be a .bvh file");
+  expectUsageError("info good.bvh --up z", "--up is for marker files");
+  expectUsageError("info clean.trc --roles r.txt", "--roles is for a BVH file");
+  expectFailedRun(solve_args + "--bvh o.bvh --character absent.bvh", "absent.bvh");
+  expectFailedRun("info absent.bvh", "absent.bvh");
+  expectFailedRun("demo --character absent.bvh", "absent.bvh");
+  {
+    std::ofstream(at("garbage.bvh")) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
+  }
+  expectFailedRun(solve_args + "--bvh o.bvh --character garbage.bvh", "garbage.bvh");
+  // A BVH without legs: an upper body only.
+  {
+    std::ofstream(at("torso.bvh"))
+        << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 100 0\n  CHANNELS 6 Xposition Yposition Zposition "
+           "Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 "
+           "Zrotation Xrotation Yrotation\n    JOINT Head\n    {\n      OFFSET 0 30 0\n      CHANNELS 3 "
+           "Zrotation Xrotation Yrotation\n      End Site\n      {\n        OFFSET 0 10 0\n      }\n    "
+           "}\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 100 0 0 0 0 0 0 0 0 0 0\n";
+  }
+  expectFailedRun(solve_args + "--bvh o.bvh --character torso.bvh", "'torso.bvh': no legs to retarget onto");
+  expectFailedRun(solve_args + "--bvh o.bvh --character torso.bvh", "hip_l, knee_l, ankle_l");
+  // Bad mapping files: the file and line, one line.
+  std::ofstream(at("typo.roles")) << "hips: hips\nshoulder_x: shoulder_l\n";
+  expectFailedRun(solve_args + "--bvh o.bvh --character good.bvh --roles typo.roles", "typo.roles:2:");
+  std::ofstream(at("nobone.roles")) << "hips: hips\nhip_l: thigh.L\n";
+  expectFailedRun(solve_args + "--bvh o.bvh --character good.bvh --roles nobone.roles",
+                  "nobone.roles:2: the character has no bone named 'thigh.L'");
+  expectFailedRun(solve_args + "--bvh o.bvh --character good.bvh --roles absent.roles", "absent.roles");
+  // A mapping without legs.
+  std::ofstream(at("nolegs.roles")) << "hips: hips\nhead: head\n";
+  expectFailedRun(solve_args + "--bvh o.bvh --character good.bvh --roles nolegs.roles",
+                  "with 'nolegs.roles': no legs to retarget onto");
+}
+
+BOOST_AUTO_TEST_CASE(the_demo_retargets_onto_a_character_of_other_proportions) {
+  std::filesystem::create_directories(work() / "demo");
+  const Run d = runKiip("demo --gym 6 --performance 6 --noise 0 --dropout 0 --occlusions 0 --bvh demo/actor.bvh");
+  BOOST_TEST_REQUIRE(d.code == 0, d.err);
+  BOOST_TEST(contains(d.out, "BVH written to demo/kiip_demo_character.bvh"), d.out);
+  BOOST_TEST(contains(d.out, "roles: 23 of 25"), d.out);  // no upper-arm roll joints
+  BOOST_TEST(contains(d.out, "foot planting: on"), d.out);
+  // The actor walks over planted feet: contacts, feet on the floor, planted feet still.
+  const double contacts = numberAfter(d.out, "foot contacts: ");
+  BOOST_TEST_MESSAGE("demo: " << contacts << " foot contacts, below floor "
+                              << numberAfter(d.out, "max foot below floor: ") << " mm, slide "
+                              << numberAfter(d.out, "max planted slide: ") << " mm");
+  BOOST_TEST(contacts >= 6.0);
+  BOOST_TEST(numberAfter(d.out, "max foot below floor: ") <= 1.0);
+  BOOST_TEST(numberAfter(d.out, "max planted slide: ") <= 5.0);
+  const kiip::io::BvhFile actor = kiip::io::readBvh(at("demo/actor.bvh"));
+  const kiip::io::BvhFile character = kiip::io::readBvh(at("demo/kiip_demo_character.bvh"));
+  BOOST_TEST(character.frames == actor.frames);
+  BOOST_TEST(character.joints.size() > actor.joints.size() + 20);  // fingers, spine, rolls
+  // A character of other proportions: the hips lower than the actor's.
+  BOOST_TEST(numberAfter(d.out, "root scale: ") < 0.95);
+  // And a character file instead.
+  writeCharacter("demo/tall.bvh", {.scale = 1.3});
+  const Run f = runKiip("demo --gym 6 --performance 3 --bvh demo/actor2.bvh --character demo/tall.bvh");
+  BOOST_TEST_REQUIRE(f.code == 0, f.err);
+  BOOST_TEST(contains(f.out, "character: 'demo/tall.bvh'"), f.out);
+  BOOST_TEST(std::abs(numberAfter(f.out, "root scale: ") - 1.3) < 0.01);
 }
 
 #else
