@@ -17,3 +17,11 @@ add_test(NAME kiip_test_data_bvh_threejs
           "${KIIP_DATA_DIR}/bvh/bvh11/scaled_131_01.bvh"
           "${KIIP_DATA_DIR}/bvh/pymo/AV_8Walk_Meredith_HVHA_Rep1.bvh")
 set_tests_properties(kiip_test_data_bvh_threejs PROPERTIES SKIP_RETURN_CODE 77)
+
+# A character retargeted from the synthetic actor (other proportions, fingers, roll joints,
+# random rest rotations, z-up at rest), in millimetres: three.js must put every joint where
+# Kiip's retargeter does (CharacterPose world positions) within 0.1 mm.
+add_test(NAME kiip_test_retarget_bvh_threejs
+  COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/run_bvh_check.sh" $<TARGET_FILE:kiip_bvh_js_fixture>
+          "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/retarget" 0.1 --retarget)
+set_tests_properties(kiip_test_retarget_bvh_threejs PROPERTIES SKIP_RETURN_CODE 77)

@@ -4,11 +4,27 @@
 // compare with what three.js's BVHLoader makes of the same file.
 //   bvh_js_fixture OUT_DIR               synthetic hierarchies (raw channels and builder)
 //   bvh_js_fixture OUT_DIR IN.bvh ...    real files: read, sanitised, re-encoded
+//   bvh_js_fixture OUT_DIR --retarget    a character retargeted from the synthetic actor
+//                                        (millimetres); the expected positions are the
+//                                        retargeter's own CharacterPose world positions
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 warns falsely (-Wrestrict, PR 105329) on string concatenations once the BVH
+// parser and the role detection are inlined here.
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+#include <kiip/calibration/calibrate.hpp>
 #include <kiip/io/bvh.hpp>
+#include <kiip/retarget/character_bvh_writer.hpp>
+#include <kiip/retarget/retargeter.hpp>
+#include <kiip/rotation/rotation.hpp>
+#include <kiip/solve/solver.hpp>
+#include <kiip/synth/actor.hpp>
+#include <kiip/synth/character.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -104,6 +120,73 @@ BvhFile builderCase() {
   return b.take();
 }
 
+/// A short synthetic take (walking over planted feet, so foot planting's IK acts) solved and
+/// retargeted onto a character of other proportions with three spine and two neck joints,
+/// roll joints, fingers and random rest rotations, in millimetres, turned z-up at rest. The
+/// CSV holds what Kiip's retargeter says (CharacterPose world positions, End Sites from the
+/// world rotations), not the BVH's forward kinematics: three.js must reach the same points
+/// from the written channels.
+void retargetCase(const std::string& out_dir) {
+  using kiip::FullBody;
+  const kiip::synth::Actor actor({.seed = 4, .gymSeconds = 6.0, .performanceSeconds = 2.0,
+                                  .plantedFeet = true});
+  kiip::MarkerFrame<double, 62> base, frame;
+  actor.frame(actor.basePoseFrame(), base);
+  std::vector<kiip::MarkerFrame<double, 62>> gym(actor.gymEnd() - actor.gymBegin());
+  for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+  kiip::Calibration<double, FullBody> calibration;
+  kiip::CalibrationReport<FullBody> report;
+  if (!kiip::calibrate<kiip::SvdRotation>(
+           base, std::span<const kiip::MarkerFrame<double, 62>>(gym), calibration, report))
+    kiip::fail("bvh_js_fixture: the synthetic actor's calibration failed");
+  const kiip::Mat3d z_up = Eigen::AngleAxisd(-0.5 * 3.14159265358979323846, Vec3d::UnitX()).toRotationMatrix();
+  const kiip::retarget::Character character =
+      kiip::synth::makeCharacter(actor.body(), {.scale = 900.0,  // mm, 0.9x
+                                                .armScale = 1.2,
+                                                .legScale = 0.85,
+                                                .aPoseDegrees = 35.0,
+                                                .spineJoints = 3,
+                                                .neckJoints = 2,
+                                                .upperArmRoll = true,
+                                                .forearmRoll = true,
+                                                .fingerJoints = 3,
+                                                .randomRestRotations = true,
+                                                .orientation = z_up})
+          .character;
+  kiip::retarget::Retargeter<double> retargeter(character, calibration);
+  kiip::retarget::CharacterPose<double> pose = retargeter.makePose();
+  kiip::retarget::CharacterBvhWriter writer(character, 1.0 / actor.rate());
+  const kiip::ActorSolver<double, FullBody, kiip::SvdRotation> solver(calibration);
+  kiip::ActorPose<double, FullBody> actor_pose;
+  std::string csv = "frame,joint,x,y,z\n";
+  char line[256];
+  std::size_t frames = 0;
+  for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k, ++frames) {
+    actor.frame(k, frame);
+    (void)solver.solve(frame, actor_pose);
+    retargeter.retarget(actor_pose, pose);
+    writer.addFrame(pose);
+    if (frames % 3 != 0) continue;
+    for (std::size_t j = 0; j < character.size(); ++j) {
+      // The written file's (sanitised) names; the builder keeps the character's order.
+      const std::string& name = writer.file().joints[j].name;
+      auto put = [&](const std::string& label, const Vec3d& p) {
+        std::snprintf(line, sizeof line, "%zu,%s,%.17g,%.17g,%.17g\n", frames, label.c_str(),
+                      p.x(), p.y(), p.z());
+        csv += line;
+      };
+      put(name, pose.worldPosition[j]);
+      if (character.joints[j].hasEnd)
+        put(name + ".End", pose.worldPosition[j] + pose.worldRotation[j] * character.joints[j].endOffset);
+    }
+  }
+  const std::string name = "retargeted_character";
+  kiip::io::writeBvh(out_dir + "/" + name + ".bvh", writer.file());
+  kiip::io::detail::writeTextFile(out_dir + "/" + name + ".csv", csv);
+  std::printf("wrote %s/%s.bvh and .csv (%zu joints, %zu frames, root scale %.6g mm per metre)\n",
+              out_dir.c_str(), name.c_str(), character.size(), frames, retargeter.scale());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,6 +196,10 @@ int main(int argc, char** argv) {
   }
   try {
     const std::string out = argv[1];
+    if (argc == 3 && std::string(argv[2]) == "--retarget") {
+      retargetCase(out);
+      return 0;
+    }
     if (argc == 2) {
       writeCase(out, "synthetic_raw", rawCase(), 1);
       writeCase(out, "synthetic_builder", builderCase(), 1);

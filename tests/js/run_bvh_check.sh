@@ -3,7 +3,7 @@
 # CTest driver for the three.js cross-check of Kiip's BVH writer. Writes BVH files and their
 # expected world positions with bvh_js_fixture, checks each with bvh_check.mjs, then checks
 # that a tampered expectation is caught. Exit 77 (skipped) without node or three.js.
-#   run_bvh_check.sh FIXTURE JS_DIR WORK_DIR TOLERANCE [IN.bvh ...]
+#   run_bvh_check.sh FIXTURE JS_DIR WORK_DIR TOLERANCE [IN.bvh ... | --retarget]
 set -u
 fixture=$1 js_dir=$2 work=$3 tolerance=$4
 shift 4
@@ -16,6 +16,7 @@ if [ ! -f "$js_dir/node_modules/three/examples/jsm/loaders/BVHLoader.js" ]; then
   exit 77
 fi
 for input in "$@"; do
+  case "$input" in --*) continue ;; esac  # a fixture option, not a file
   if [ ! -f "$input" ]; then
     echo "skipped: $input is absent"
     exit 77
