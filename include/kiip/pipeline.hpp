@@ -15,6 +15,7 @@
 #include <span>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "kiip/calibration/calibrate.hpp"
@@ -26,6 +27,8 @@
 #include "kiip/pipeline/policies.hpp"
 #include "kiip/pipeline/task.hpp"
 #include "kiip/pipeline/user_types.hpp"
+#include "kiip/retarget/character_from_roles.hpp"
+#include "kiip/retarget/retargeter.hpp"
 #include "kiip/rotation/rotation.hpp"
 #include "kiip/runtime/async_runner.hpp"
 #include "kiip/runtime/triple_buffer.hpp"
@@ -52,7 +55,7 @@ struct DefaultReaderFor<ArmJig, S> {
 
 /// The Kiip pipeline, assembled from named policies given in any order:
 /// UseReader<>, UseRotation<>, UseScalar<>, UseConvention<>, UseTopology<>, UseLog<>,
-/// UseGymCapacity<>. `Kiip<>` is the synthetic actor on FullBody in double, SVD fits, a y-up
+/// UseGymCapacity<>, UseSkeletonCapacity<>. `Kiip<>` is the synthetic actor on FullBody in double, SVD fits, a y-up
 /// column-vector host, logging to kiip.log.
 ///
 /// Threads: the host calls everything from one thread. In asynchronous mode (start()) the
@@ -85,7 +88,11 @@ class Kiip {
                                   typename detail::DefaultReaderFor<Topology, Scalar>::type,
                                   Policies...>;
   static constexpr std::size_t gymCapacity =
-      detail::gymCapacity<UseGymCapacity<0>, Policies...>();
+      detail::capacity<policy_kind::GymCapacity, UseGymCapacity<0>, Policies...>();
+  static constexpr std::size_t skeletonCapacity =
+      detail::capacity<policy_kind::SkeletonCapacity, UseSkeletonCapacity<128>, Policies...>();
+  /// Whether this topology can drive a character (it names its parts as FullBody does).
+  static constexpr bool canRetarget = retarget::isRetargetable<Topology>();
 
   static_assert(kiip::Scalar<Scalar>, "kiip: UseScalar<> takes float or double");
   static_assert(TopologyDescription<Topology>,
@@ -101,7 +108,6 @@ class Kiip {
   using Joints = std::array<JointState<Scalar>, jointCount>;
   using CalibrationType = Calibration<Scalar, Topology>;
   using Report = CalibrationReport<Topology>;
-  static constexpr std::size_t skeletonCapacity = 64;
 
   static_assert(detail::checkRotationMethod<Rotation, double, limbPointCapacity<Topology>>());
   static_assert(detail::checkConvention<Convention>());
@@ -185,6 +191,7 @@ class Kiip {
     if (!hasBasePose()) return {StatusCode::NotCalibrated, "processGymMotion: no base pose"};
     if (task() == Task::CaptureGymMotion || getCaptureLength() <= 0)
       return {StatusCode::Busy, "processGymMotion: the gym capture is not complete"};
+    if (const Status character = prepareCharacter(); !character) return character;
     request(kProcess);
     return Status::ok();
   }
@@ -193,10 +200,12 @@ class Kiip {
   }
 
   /// Uses a calibration saved earlier instead of a gym motion; processing starts at once.
-  void useCalibration(const CalibrationType& calibration) {
+  Status useCalibration(const CalibrationType& calibration) {
+    if (const Status character = prepareCharacter(); !character) return character;
     pending_calibration_ = calibration;
     request(kUseCalibration);
     log_.write(LogLevel::Info, "kiip: using a saved calibration");
+    return Status::ok();
   }
 
   /// The calibration and its report; meaningful once isGymMotionProcessed().
@@ -300,17 +309,75 @@ class Kiip {
     return fresh;
   }
 
-  /// Character joints: accepted and stored now, in Kiip's frame; retargeting (a later
-  /// version) animates them. Returns false when the capacity is full.
+  // --- the character (retargeting, DESIGN.md §3.5) ------------------------------------
+
+  /// Adds a character joint: its role and its rest (bind) transform in the host's world, in
+  /// the host's convention. The hierarchy follows from the roles (see
+  /// retarget::characterFromRoles); getSkeletonJoints() returns the joints in the order
+  /// added. Set-up, before processGymMotion() or useCalibration(). Returns false (and adds
+  /// nothing) when the capacity is full, the role is None or already given (only spine and
+  /// neck may repeat), the rotation part is not a rotation, calibration has started, or a
+  /// whole character was set.
   bool addSkeletonJoint(SkeletonRole role, const Mat4<Scalar>& base_transform_host) {
-    if (skeleton_size_ >= skeletonCapacity) return false;
-    skeleton_[skeleton_size_++] = {role, Host::transformFromHost(base_transform_host)};
+    if (!acceptsCharacter() || role_joint_count_ >= skeletonCapacity || character_set_)
+      return false;
+    if (role == SkeletonRole::None) return false;
+    for (std::size_t i = 0; i < role_joint_count_; ++i)
+      if (role_joints_[i].role == role && !isChainRole(role)) return false;
+    const Mat4d m = Host::transformFromHost(base_transform_host).template cast<double>();
+    const Mat3d r = m.topLeftCorner<3, 3>();
+    if (!m.allFinite() || !(r.transpose() * r).isIdentity(1e-4) || r.determinant() < 0.0)
+      return false;
+    role_joints_[role_joint_count_++] = {role, r, m.topRightCorner<3, 1>()};
     return true;
   }
-  [[nodiscard]] std::size_t skeletonJointCount() const noexcept { return skeleton_size_; }
-  /// No skeleton joints are animated yet: always false, and getSkeletonJoints() returns 0.
-  [[nodiscard]] bool hasNewSkeletonJoints() const noexcept { return false; }
-  std::size_t getSkeletonJoints(std::span<Mat4<Scalar>>) noexcept { return 0; }
+  /// A whole character instead (fingers, props, helper joints), e.g. from
+  /// retarget::readCharacterBvh: in Kiip's axes (or any, the retargeter aligns them) and
+  /// metres. getSkeletonJoints() returns its joints in its order. Set-up, like
+  /// addSkeletonJoint().
+  Status setCharacter(const retarget::Character& character) {
+    if (!acceptsCharacter() || role_joint_count_ > 0)
+      return {StatusCode::Busy, "setCharacter: set the character before calibrating, once"};
+    if (character.size() > skeletonCapacity)
+      return {StatusCode::InvalidInput, "setCharacter: more joints than UseSkeletonCapacity<> holds"};
+#if KIIP_USE_EXCEPTIONS
+    try {
+      character.validate();
+    } catch (const Error& e) {
+      return {StatusCode::InvalidInput, e.what()};
+    }
+#endif
+    character_ = character;
+    output_index_.resize(character.size());
+    for (std::size_t j = 0; j < character.size(); ++j) output_index_[j] = j;
+    character_set_ = true;
+    return Status::ok();
+  }
+  /// Retargeting options (roll shares, floors, foot planting). Set-up.
+  void setRetargetOptions(const retarget::RetargetOptions& options) { retarget_options_ = options; }
+
+  [[nodiscard]] std::size_t skeletonJointCount() const noexcept {
+    return character_set_ ? character_->size() : role_joint_count_;
+  }
+  /// True once a retargeted pose arrived since the last getSkeletonJoints().
+  [[nodiscard]] bool hasNewSkeletonJoints() const noexcept { return skeleton_out_.hasNew(); }
+  /// The latest retargeted pose: each joint's world transform (or its local one, relative to
+  /// its parent) in the host's convention, in the order the joints were given. Returns the
+  /// number of joints (0 before the first retargeted frame); writes at most out.size().
+  std::size_t getSkeletonJoints(std::span<Mat4<Scalar>> out,
+                                SkeletonSpace space = SkeletonSpace::World) noexcept {
+    const SkeletonOutput& s = skeleton_out_.read();
+    const auto& source = space == SkeletonSpace::World ? s.world : s.local;
+    for (std::size_t i = 0; i < std::min(out.size(), s.count); ++i) out[i] = source[i];
+    return s.count;
+  }
+  /// Each joint's quality in the latest retargeted pose (Calculated when every actor limb
+  /// that drives it was solved). Does not clear the new flag.
+  std::size_t getSkeletonQuality(std::span<Quality> out) const noexcept {
+    const SkeletonOutput& s = skeleton_out_.current();
+    for (std::size_t i = 0; i < std::min(out.size(), s.count); ++i) out[i] = s.quality[i];
+    return s.count;
+  }
 
   /// Frames read and frames rejected (wrong marker count, unusable) since construction.
   [[nodiscard]] std::uint64_t framesRead() const noexcept { return frames_read_.load(); }
@@ -324,10 +391,82 @@ class Kiip {
     kProcess = 8U,
     kUseCalibration = 16U,
   };
-  struct SkeletonJoint {
-    SkeletonRole role;
-    Mat4<Scalar> base;
+  struct SkeletonOutput {
+    std::array<Mat4<Scalar>, skeletonCapacity> world{};
+    std::array<Mat4<Scalar>, skeletonCapacity> local{};
+    std::array<Quality, skeletonCapacity> quality{};
+    std::size_t count = 0;
   };
+  using Mat4d = Mat4<double>;
+  using RetargeterType =
+      std::conditional_t<canRetarget, retarget::Retargeter<Scalar, Topology>, std::monostate>;
+
+  [[nodiscard]] bool acceptsCharacter() const noexcept {
+    const Task now = task();
+    return !isGymMotionProcessed() && now != Task::ProcessGymMotion &&
+           (requests_.load(std::memory_order_acquire) & (kProcess | kUseCalibration)) == 0U;
+  }
+
+  /// Host thread, before handing calibration to the stepping thread: the character from the
+  /// joints added one by one (a whole character was already checked by setCharacter()).
+  Status prepareCharacter() {
+    if (character_set_ || role_joint_count_ == 0) return Status::ok();
+    if constexpr (!canRetarget) {
+      return {StatusCode::InvalidInput,
+              "addSkeletonJoint: this topology cannot drive a character (it does not name its "
+              "parts as FullBody does)"};
+    } else {
+      bool hips = false;
+      for (std::size_t i = 0; i < role_joint_count_; ++i)
+        hips = hips || role_joints_[i].role == SkeletonRole::Hips;
+      if (!hips) return {StatusCode::InvalidInput, "addSkeletonJoint: the character has no hips"};
+      auto made = retarget::characterFromRoles(
+          std::span<const retarget::RoleTransform>(role_joints_.data(), role_joint_count_));
+      character_ = std::move(made.character);
+      output_index_ = std::move(made.source);
+      return Status::ok();
+    }
+  }
+
+  /// Stepping thread, once calibrated: the retargeter for the character (set-up: allocates).
+  void buildRetargeter() noexcept {
+    if constexpr (canRetarget) {
+      if (!character_) return;
+#if KIIP_USE_EXCEPTIONS
+      try {
+#endif
+        retargeter_.emplace(*character_, calibration_, retarget_options_);
+        character_pose_ = retargeter_->makePose();
+#if KIIP_USE_EXCEPTIONS
+      } catch (const std::exception& e) {
+        retargeter_.reset();
+        log_.postText(LogLevel::Error, e.what());
+      }
+#endif
+    }
+  }
+
+  void retargetFrame() noexcept {
+    if constexpr (canRetarget) {
+      if (!retargeter_) return;
+      retargeter_->retarget(pose_, character_pose_);
+      SkeletonOutput& out = skeleton_out_.writeBuffer();
+      const std::size_t n = character_pose_.size();
+      for (std::size_t j = 0; j < n; ++j) {
+        Mat4<Scalar> world = Mat4<Scalar>::Identity(), local = Mat4<Scalar>::Identity();
+        world.template topLeftCorner<3, 3>() = character_pose_.worldRotation[j];
+        world.template topRightCorner<3, 1>() = character_pose_.worldPosition[j];
+        local.template topLeftCorner<3, 3>() = character_pose_.localRotation[j];
+        local.template topRightCorner<3, 1>() = character_pose_.localTranslation[j];
+        const std::size_t i = output_index_[j];
+        out.world[i] = Host::transformToHost(world);
+        out.local[i] = Host::transformToHost(local);
+        out.quality[i] = character_pose_.quality[j];
+      }
+      out.count = n;
+      skeleton_out_.publish();
+    }
+  }
   using GymStorage = std::conditional_t<(gymCapacity > 0), std::array<Frame, gymCapacity>,
                                         std::vector<Frame>>;
 
@@ -361,6 +500,7 @@ class Kiip {
     if (requests & kUseCalibration) {
       calibration_ = pending_calibration_;
       solver_.emplace(calibration_, solve_options_);
+      buildRetargeter();
       gym_processed_.store(true, std::memory_order_release);
       setTask(Task::ProcessMotion);
     }
@@ -447,6 +587,7 @@ class Kiip {
         log_.postText(LogLevel::Warning, warning);
     }
     solver_.emplace(calibration_, solve_options_);
+    buildRetargeter();
     gym_processed_.store(true, std::memory_order_release);
     setTask(Task::ProcessMotion);
   }
@@ -459,6 +600,7 @@ class Kiip {
     }
     limbs_.write(pose_.limbs);
     joints_.write(pose_.joints);
+    retargetFrame();
   }
 
   Reader reader_;
@@ -491,8 +633,16 @@ class Kiip {
   Report report_{};
   std::optional<ActorSolver<Scalar, Topology, Rotation>> solver_;
   ActorPose<Scalar, Topology> pose_{};
-  std::array<SkeletonJoint, skeletonCapacity> skeleton_{};
-  std::size_t skeleton_size_ = 0;
+  // The character: set up by the host before calibration, then owned by the stepping thread.
+  std::array<retarget::RoleTransform, skeletonCapacity> role_joints_{};
+  std::size_t role_joint_count_ = 0;
+  bool character_set_ = false;
+  std::optional<retarget::Character> character_;
+  std::vector<std::size_t> output_index_;  ///< character joint -> the host's index
+  retarget::RetargetOptions retarget_options_;
+  std::optional<RetargeterType> retargeter_;
+  retarget::CharacterPose<Scalar> character_pose_;
+  TripleBuffer<SkeletonOutput> skeleton_out_;
 
   TripleBuffer<Frame> markers_;
   TripleBuffer<Limbs> limbs_;

@@ -17,6 +17,7 @@ struct Convention {};
 struct Topology {};
 struct Log {};
 struct GymCapacity {};
+struct SkeletonCapacity {};
 }  // namespace policy_kind
 
 /// Where frames come from (a MarkerReader). Default: the synthetic actor (FullBody).
@@ -36,6 +37,12 @@ template <class L> struct UseLog { using kind = policy_kind::Log; using type = L
 template <std::size_t Frames> struct UseGymCapacity {
   using kind = policy_kind::GymCapacity;
   static constexpr std::size_t value = Frames;
+};
+/// The most character joints the pipeline retargets onto (its output buffers are inside the
+/// object). Default: 128.
+template <std::size_t Joints> struct UseSkeletonCapacity {
+  using kind = policy_kind::SkeletonCapacity;
+  static constexpr std::size_t value = Joints;
 };
 
 namespace detail {
@@ -68,8 +75,8 @@ template <class... Ps>
 constexpr bool checkPolicies() {
   static_assert((NamedPolicy<Ps> && ...),
                 "kiip: Kiip<...> takes only UseReader<>, UseRotation<>, UseScalar<>, "
-                "UseConvention<>, UseTopology<>, UseLog<> and UseGymCapacity<>; wrap your "
-                "type in the one for its kind");
+                "UseConvention<>, UseTopology<>, UseLog<>, UseGymCapacity<> and "
+                "UseSkeletonCapacity<>; wrap your type in the one for its kind");
   if constexpr ((NamedPolicy<Ps> && ...)) {
     static_assert(countKind<policy_kind::Reader, Ps...>() <= 1, "kiip: UseReader<> given twice");
     static_assert(countKind<policy_kind::Rotation, Ps...>() <= 1,
@@ -82,6 +89,8 @@ constexpr bool checkPolicies() {
     static_assert(countKind<policy_kind::Log, Ps...>() <= 1, "kiip: UseLog<> given twice");
     static_assert(countKind<policy_kind::GymCapacity, Ps...>() <= 1,
                   "kiip: UseGymCapacity<> given twice");
+    static_assert(countKind<policy_kind::SkeletonCapacity, Ps...>() <= 1,
+                  "kiip: UseSkeletonCapacity<> given twice");
   }
   return true;
 }
@@ -95,12 +104,13 @@ struct DefaultPolicy {
 template <class Kind, class Default, class... Ps>
 using policy_t = typename SelectPolicy<Kind, DefaultPolicy<Default>, Ps...>::type::type;
 
-template <class Default, class... Ps>
-constexpr std::size_t gymCapacity() {
-  if constexpr (countKind<policy_kind::GymCapacity, Ps...>() == 0)
+/// The value of the capacity policy of `Kind` among Ps, or Default's.
+template <class Kind, class Default, class... Ps>
+constexpr std::size_t capacity() {
+  if constexpr (countKind<Kind, Ps...>() == 0)
     return Default::value;
   else
-    return SelectPolicy<policy_kind::GymCapacity, Default, Ps...>::type::value;
+    return SelectPolicy<Kind, Default, Ps...>::type::value;
 }
 
 }  // namespace detail

@@ -29,4 +29,7 @@ struct UserJoint {
   std::int32_t quality;  ///< Quality: 0 calculated, 1 not calculated, 2 impossible
 };
 
+/// Which transform getSkeletonJoints returns: in the world, or relative to the parent joint.
+enum class SkeletonSpace : std::uint8_t { World, Local };
+
 }  // namespace kiip

@@ -43,6 +43,10 @@ struct RetargetOptions {
   double forearmRollShare = 0.5;
   double actorFloorHeight = 0.0;      ///< metres, Kiip's y of the floor the actor stands on
   double characterFloorHeight = 0.0;  ///< character units, y of the character's floor
+  /// The floor under the character's rest pose (character units, its own up axis after
+  /// alignment); NaN: its lowest joint or End Site. Sets the rest clearance of the feet and
+  /// so the leg length that scales the root.
+  double characterRestFloor = std::numeric_limits<double>::quiet_NaN();
   FootPlantingOptions footPlanting;
 };
 
@@ -341,6 +345,7 @@ class Retargeter {
         rest_floor = std::min(
             rest_floor, (rest_world_pos_[j] + rest_world_rot_[j] * character_.joints[j].endOffset).y());
     }
+    if (std::isfinite(options_.characterRestFloor)) rest_floor = options_.characterRestFloor;
     const int th_l = role(SkeletonRole::HipLeft), th_r = role(SkeletonRole::HipRight);
     const Vec3d pelvis_c = th_l >= 0 && th_r >= 0
                                ? Vec3d(0.5 * (rest_world_pos_[static_cast<std::size_t>(th_l)] +

@@ -6,9 +6,11 @@
 #include <kiip/convention/z_up_row.hpp>
 #include <kiip/io/memory_reader.hpp>
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/character.hpp>
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "print.hpp"
 
@@ -212,7 +214,7 @@ BOOST_AUTO_TEST_CASE(a_saved_calibration_skips_the_gym) {
   kiip::Kiip<kiip::UseLog<kiip::NullLog>> first{ActorReader(shortActor())};
   calibratePipeline(first, 6.0, 60.0);
   kiip::Kiip<kiip::UseLog<kiip::NullLog>> second{ActorReader(shortActor())};
-  second.useCalibration(first.calibration());
+  BOOST_TEST(second.useCalibration(first.calibration()).isOk());
   second.update();
   BOOST_TEST(second.isGymMotionProcessed());
   BOOST_TEST(second.task() == Task::ProcessMotion);
@@ -246,4 +248,108 @@ BOOST_AUTO_TEST_CASE(the_default_log_writes_kiip_log) {
   std::fclose(file);
   BOOST_TEST(text.find("searching for a base pose") != std::string::npos, text);
   BOOST_TEST(text.find("base pose found") != std::string::npos, text);
+}
+
+namespace {
+
+/// The synthetic actor's skeleton as a host would add it: role by role, world rest
+/// transforms in the host's convention.
+template <class Pipeline>
+void addActorSkeleton(Pipeline& kiip, const kiip::synth::Body& body, double scale) {
+  using Host = typename Pipeline::Host;
+  const auto made = kiip::synth::makeCharacter(body, {.scale = scale});
+  const auto world = made.character.restWorld();
+  for (std::size_t j = 0; j < world.size(); ++j) {
+    kiip::Mat4<double> m = world[j].matrix();
+    BOOST_TEST_REQUIRE(kiip.addSkeletonJoint(made.character.joints[j].role, Host::transformToHost(m)));
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(skeleton_joints_are_retargeted_in_the_host_convention) {
+  using Pipeline = kiip::Kiip<kiip::UseLog<kiip::NullLog>, kiip::UseConvention<kiip::ZUpRow>>;
+  using Host = Pipeline::Host;
+  Pipeline kiip{ActorReader(shortActor())};
+  const auto& body = kiip.reader().actor().body();
+  addActorSkeleton(kiip, body, 1.0);
+  // Set-up rules: no role, a duplicate role, or a shear are refused.
+  BOOST_TEST(!kiip.addSkeletonJoint(kiip::SkeletonRole::None, kiip::Mat4<double>::Identity()));
+  BOOST_TEST(!kiip.addSkeletonJoint(kiip::SkeletonRole::Hips, kiip::Mat4<double>::Identity()));
+  kiip::Mat4<double> shear = kiip::Mat4<double>::Identity();
+  shear(0, 1) = 0.5;
+  BOOST_TEST(!kiip.addSkeletonJoint(kiip::SkeletonRole::Spine, shear));
+  const std::size_t n = kiip.skeletonJointCount();
+  BOOST_TEST_REQUIRE(n == 19U);
+  BOOST_TEST(!kiip.hasNewSkeletonJoints());
+  kiip::retarget::RetargetOptions options;
+  options.footPlanting.enabled = false;  // the actor skates: planting would bend the legs
+  kiip.setRetargetOptions(options);
+  calibratePipeline(kiip, 6.0, 60.0);
+  BOOST_TEST(!kiip.addSkeletonJoint(kiip::SkeletonRole::Spine, kiip::Mat4<double>::Identity()));
+  updateUntil(kiip, [&] { return kiip.hasNewSkeletonJoints(); });
+  // Frame by frame: the pipeline's output, back in Kiip's frame, is what a Retargeter of the
+  // same character gives for the actor the pipeline solved (read through the host getters
+  // too), joint by joint in the order added; local transforms compose to the world ones.
+  auto made = kiip::synth::makeCharacter(body, {});
+  for (auto& joint : made.character.joints) joint.hasEnd = false;  // joints added carry none
+  kiip::retarget::Retargeter<double> reference(made.character, kiip.calibration(), options);
+  auto expected = reference.makePose();
+  std::vector<kiip::Mat4<double>> world(n), local(n);
+  std::vector<kiip::Quality> quality(n);
+  Pipeline::Joints joints;
+  Pipeline::Limbs limbs;
+  kiip::ActorPose<double, kiip::FullBody> pose;
+  double worst = 0.0, worst_compose = 0.0, travelled = 0.0;
+  for (int frame = 0; frame < 100; ++frame) {
+    updateUntil(kiip, [&] { return kiip.hasNewSkeletonJoints(); });
+    BOOST_TEST(kiip.getSkeletonJoints(world) == n);
+    BOOST_TEST(!kiip.hasNewSkeletonJoints());  // reading cleared it
+    BOOST_TEST(kiip.getSkeletonJoints(local, kiip::SkeletonSpace::Local) == n);
+    BOOST_TEST(kiip.getSkeletonQuality(quality) == n);
+    kiip.getActorJoints(joints);
+    kiip.getLimbs(limbs);
+    for (std::size_t j = 0; j < 16; ++j) {
+      pose.joints[j].position = Host::pointFromHost(joints[j].position);
+      pose.joints[j].quality = joints[j].quality;
+    }
+    for (std::size_t l = 0; l < 17; ++l) {
+      pose.limbs[l].deltaRotation = Host::rotationFromHost(limbs[l].deltaRotation);
+      pose.limbs[l].quality = limbs[l].quality;
+    }
+    reference.retarget(pose, expected);
+    for (std::size_t j = 0; j < n; ++j) {
+      const kiip::Mat4<double> w = Host::transformFromHost(world[j]);
+      worst = std::max(worst, (w.topRightCorner<3, 1>() - expected.worldPosition[j]).norm());
+      worst = std::max(worst, (w.topLeftCorner<3, 3>() - expected.worldRotation[j]).norm());
+      BOOST_TEST((quality[j] == expected.quality[j]));
+      const int p = made.character.joints[j].parent;
+      if (p >= 0) {
+        const kiip::Mat4<double> composed =
+            Host::transformFromHost(world[static_cast<std::size_t>(p)]) * Host::transformFromHost(local[j]);
+        worst_compose = std::max(worst_compose, (composed - w).norm());
+      }
+    }
+    travelled = std::max(travelled, (expected.worldPosition[0] - made.character.joints[0].offset).norm());
+  }
+  BOOST_TEST_MESSAGE("pipeline retargeting: worst difference " << worst << " from a Retargeter");
+  BOOST_TEST(travelled > 0.01);  // the character moved: the comparison means something
+  BOOST_TEST(worst <= 1e-9);
+  BOOST_TEST(worst_compose <= 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(a_whole_character_can_be_set_instead) {
+  kiip::Kiip<kiip::UseLog<kiip::NullLog>> kiip{ActorReader(shortActor())};
+  const auto made = kiip::synth::makeCharacter(kiip.reader().actor().body(),
+                                               {.scale = 0.7, .fingerJoints = 3});
+  kiip::retarget::Character broken = made.character;
+  broken.joints[3].parent = 7;  // after itself
+  BOOST_TEST(!kiip.setCharacter(broken).isOk());
+  BOOST_TEST_REQUIRE(kiip.setCharacter(made.character).isOk());
+  BOOST_TEST(!kiip.addSkeletonJoint(kiip::SkeletonRole::Hips, kiip::Mat4<double>::Identity()));
+  calibratePipeline(kiip, 6.0, 60.0);
+  updateUntil(kiip, [&] { return kiip.hasNewSkeletonJoints(); });
+  std::vector<kiip::Mat4<double>> world(made.character.size());
+  BOOST_TEST(kiip.getSkeletonJoints(world) == made.character.size());
+  for (const auto& m : world) BOOST_TEST(m.allFinite());
 }
