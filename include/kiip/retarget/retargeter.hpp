@@ -35,6 +35,12 @@ struct FootPlantingOptions {
   FootContactOptions contact;
   double blendInSeconds = 0.03;  ///< pinning blends in over this long (the pin starts where the foot is)
   double blendOutSeconds = 0.1;  ///< and out over this long, back to the free foot
+  /// Near full stretch a knee swings far for a small change of reach (a leg at 99 % of its
+  /// length moves its knee ~7 mm per mm of reach), so a pinned leg the character holds
+  /// nearly straight keeps the reach it has and the hips move instead: fully from
+  /// `straightLegReach` of its length, blending in from `straightLegReach - 0.03`.
+  /// Above 1: never move the hips.
+  double straightLegReach = 0.98;
 };
 
 struct RetargetOptions {
@@ -466,13 +472,15 @@ class Retargeter {
 
   /// World positions from the world rotations, root outwards; the hips from the scaled
   /// pelvis.
-  void placeJoints(CharacterPose<S>& out) const noexcept {
+  /// World positions from the rotations, the hips `drop` (character units) below the
+  /// scaled actor's pelvis.
+  void placeJoints(CharacterPose<S>& out, S drop = S(0)) const noexcept {
     const S up_actor = static_cast<S>(options_.actorFloorHeight);
     const S up_character = static_cast<S>(options_.characterFloorHeight);
     Vec3<S> pelvis = pelvis_;
     pelvis.y() -= up_actor;
     pelvis *= static_cast<S>(scale_);
-    pelvis.y() += up_character;
+    pelvis.y() += up_character - drop;
     for (std::size_t j = 0; j < joint_count_; ++j) {
       const int parent = character_.joints[j].parent;
       if (static_cast<int>(j) == hips_) {
@@ -486,15 +494,23 @@ class Retargeter {
     }
   }
 
-  /// Keeps each foot above the floor and pinned while the actor's foot is in contact.
+  /// Keeps each foot above the floor and pinned while the actor's foot is in contact, moving
+  /// the hips where a pinned leg is nearly straight (FootPlantingOptions::straightLegReach).
   void plantFeet(const Pose& pose, CharacterPose<S>& out) noexcept {
     const S floor = static_cast<S>(options_.characterFloorHeight);
-    bool changed = false;
+    // Per side: the pin, and the hips' drop (negative: a rise) that keeps a nearly straight
+    // leg's reach, weighted by how far planting has blended in and how straight the leg is,
+    // so it comes and goes smoothly; both feet planted share it.
+    std::array<Vec3<S>, 2> pinned_target{};
+    std::array<S, 2> lowest_ankle{};
+    std::array<bool, 2> active{false, false};
+    S drop = S(0), drop_weight = S(0);
     for (std::size_t s = 0; s < 2; ++s) {
       const Leg& leg = legs_[s];
       Foot& foot = feet_[s];
       FootState<S>& state = out.feet[s];
       if (leg.ankle < 0) continue;
+      active[s] = true;
       const auto& actor_ankle = pose.joints[Rig::ankleJoint[s]];
       double dt = 0.0;
       if (actor_ankle.quality == Quality::Calculated && actor_ankle.position.allFinite()) {
@@ -506,15 +522,15 @@ class Retargeter {
       foot.lastTime = pose.time;
 
       const auto a = static_cast<std::size_t>(leg.ankle);
-      const Vec3<S> ankle = out.worldPosition[a];
       // The lowest the ankle may go for every foot point to keep its rest clearance.
       S lowest = -std::numeric_limits<S>::infinity();
       for (int i = 0; i < leg.pointCount; ++i) {
         const auto k = static_cast<std::size_t>(i);
-        const S drop = (out.worldRotation[a] * leg.points[k]).y();
-        lowest = std::max(lowest, floor + leg.clearance[k] - drop);
+        const S below = (out.worldRotation[a] * leg.points[k]).y();
+        lowest = std::max(lowest, floor + leg.clearance[k] - below);
       }
-      Vec3<S> free = ankle;
+      lowest_ankle[s] = lowest;
+      Vec3<S> free = out.worldPosition[a];
       free.y() = std::max(free.y(), lowest);
 
       const bool contact = detectors_[s].inContact();
@@ -529,10 +545,46 @@ class Retargeter {
       // above the floor), so a heel that lifts may lift and a leg is never asked to reach
       // further down than the actor's does.
       foot.pin.y() = free.y();
-      const Vec3<S> target = free + foot.planting * (foot.pin - free);
+      pinned_target[s] = foot.pin;
       state.contact = contact;
       state.planting = foot.planting;
       state.pin = foot.pin;
+
+      if (hips_ < 0) continue;
+      // A leg counts while planted, or while the floor holds its foot up (from the first
+      // millimetres, so the weight grows from zero with the correction).
+      const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
+      const Vec3<S> hip = out.worldPosition[t];
+      const S length = (out.worldPosition[k] - hip).norm() +
+                       (out.worldPosition[a] - out.worldPosition[k]).norm();
+      const S reach = (out.worldPosition[a] - hip).norm();
+      const S held_up = std::clamp((free.y() - out.worldPosition[a].y()) / (S(0.005) * length),
+                                   S(0), S(1));
+      const S straight = static_cast<S>(options_.footPlanting.straightLegReach);
+      const S weight = std::max(foot.planting, held_up) *
+                       std::clamp((reach / length - (straight - S(0.03))) / S(0.03), S(0), S(1));
+      if (!(weight > S(0))) continue;
+      // The hip height at which the foot's target is `reach` away (level with it if even
+      // that is short).
+      const Vec3<S> to_target = free + foot.planting * (foot.pin - free) - hip;
+      const S across2 = to_target.x() * to_target.x() + to_target.z() * to_target.z();
+      const S below = across2 < reach * reach ? std::sqrt(reach * reach - across2) : S(0);
+      drop += weight * (-to_target.y() - below);
+      drop_weight += weight;
+    }
+    if (drop_weight > S(1)) drop /= drop_weight;
+    if (drop != S(0)) placeJoints(out, drop);
+
+    bool changed = drop != S(0);
+    for (std::size_t s = 0; s < 2; ++s) {
+      if (!active[s]) continue;
+      const Leg& leg = legs_[s];
+      const Foot& foot = feet_[s];
+      const auto a = static_cast<std::size_t>(leg.ankle);
+      const Vec3<S> ankle = out.worldPosition[a];
+      Vec3<S> free = ankle;
+      free.y() = std::max(free.y(), lowest_ankle[s]);
+      const Vec3<S> target = free + foot.planting * (pinned_target[s] - free);
       if ((target - ankle).norm() <= S(1e-9) * (S(1) + ankle.norm())) continue;
 
       const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
@@ -550,7 +602,7 @@ class Retargeter {
       if (drive_[j].kind == Kind::Rest && parent >= 0)
         out.worldRotation[j] = out.worldRotation[static_cast<std::size_t>(parent)] * rest_local_rot_[j];
     }
-    placeJoints(out);
+    placeJoints(out, drop);
   }
 
   Character character_;

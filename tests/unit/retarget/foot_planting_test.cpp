@@ -58,7 +58,8 @@ struct FootReport {
   double belowFloor = 0.0;  ///< deepest any foot point went below its rest clearance
   double slide = 0.0;       ///< largest horizontal ankle travel within one contact
   double pop = 0.0;         ///< largest frame-to-frame change of the ankle's planting correction
-  double kneePop = 0.0;     ///< the same for the knee (reported: a straight knee swings far)
+  double kneePop = 0.0;     ///< the same for the knee
+  double hipsPop = 0.0;     ///< the same for the hips (moved to keep a straight leg's reach)
   int contacts = 0;
   double freeSlide = 0.0;   ///< the same travel without planting (what planting fixed)
 };
@@ -75,9 +76,14 @@ FootReport measure(const WalkTake& take, const rt::Character& character) {
   const double floor = on.characterFloorHeight;
   std::array<Vec3d, 2> contact_start{}, free_start{}, previous_fix{}, previous_knee_fix{};
   std::array<bool, 2> in_contact{false, false};
+  const auto hips = static_cast<std::size_t>(character.findRole(SkeletonRole::Hips));
+  Vec3d previous_hips_fix = Vec3d::Zero();
   for (std::size_t k = 0; k < take.poses.size(); ++k) {
     planted.retarget(take.poses[k], a);
     free.retarget(take.poses[k], b);
+    const Vec3d hips_fix = a.worldPosition[hips] - b.worldPosition[hips];
+    if (k > 0) r.hipsPop = std::max(r.hipsPop, (hips_fix - previous_hips_fix).norm());
+    previous_hips_fix = hips_fix;
     for (std::size_t s = 0; s < 2; ++s) {
       const auto ankle = static_cast<std::size_t>(character.findRole(kiip::SidedRoles::ankle[s]));
       const auto toe = static_cast<std::size_t>(character.findRole(kiip::SidedRoles::toe[s]));
@@ -141,15 +147,15 @@ BOOST_AUTO_TEST_CASE(feet_stay_on_the_floor_and_planted_feet_stay_put) {
     BOOST_TEST_MESSAGE(c.name << ": " << r.contacts << " contacts, below floor "
                               << r.belowFloor * 1e3 << " mm, slide " << r.slide * 1e3
                               << " mm (without planting " << r.freeSlide * 1e3 << " mm), pop "
-                              << r.pop * 1e3 << " mm (knee " << r.kneePop * 1e3 << " mm)");
+                              << r.pop * 1e3 << " mm (knee " << r.kneePop * 1e3 << " mm, hips "
+                              << r.hipsPop * 1e3 << " mm)");
     BOOST_TEST_CONTEXT(c.name) {
       BOOST_TEST(r.contacts >= 10);  // ten seconds of walking: the detector found the steps
       BOOST_TEST(r.belowFloor <= 0.001);
       BOOST_TEST(r.slide <= 0.005);
       BOOST_TEST(r.pop <= 0.02);
-      // A pinned, nearly straight leg swings its knee far for a small change of reach; this
-      // bounds what was measured (about 28 mm at worst) so that it cannot grow unseen.
-      BOOST_TEST(r.kneePop <= 0.035);
+      BOOST_TEST(r.kneePop <= 0.02);
+      BOOST_TEST(r.hipsPop <= 0.02);
     }
   }
 }

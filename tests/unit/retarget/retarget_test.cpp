@@ -404,11 +404,12 @@ BOOST_AUTO_TEST_CASE(retarget_does_not_allocate) {
     f.retarget(poses_f[k], out_f);
   }
   BOOST_TEST(counter.count() == 0);
-  // float agrees with double.
+  // float agrees with double: to 0.5 mm, because foot planting holds nearly straight legs,
+  // where the knee moves ~10x the rounding of the reach.
   double worst = 0.0;
   for (std::size_t j = 0; j < out_d.size(); ++j)
     worst = std::max(worst, (out_d.worldPosition[j] - out_f.worldPosition[j].cast<double>()).norm());
-  BOOST_TEST(worst <= 1e-4);
+  BOOST_TEST(worst <= 5e-4);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
