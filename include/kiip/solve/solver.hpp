@@ -22,8 +22,11 @@ struct SolveOptions {
   double outlierFloorMm = 2.0;
   /// A joint estimate from a limb fitted with the help of neighbouring joints (too few
   /// markers of its own) is used only while its expected variance is at most this many times
-  /// that of the limb's estimate with every marker visible.
-  double maxRescueVarianceRatio = 16.0;
+  /// that of the limb's estimate with every marker visible. Lower drops more joint-frames
+  /// (NotCalculated) to keep the worst errors down: at 6, on the 15 synthetic actors of
+  /// docs/accuracy.md with 10 % dropout and whole-limb occlusions, every joint stays within
+  /// 10 mm with at least 99.69 % of joint-frames calculated.
+  double maxRescueVarianceRatio = 6.0;
   /// Keep each bone at its calibrated length, walking from the root (DESIGN.md §3.4).
   bool keepBoneLengths = true;
 };
@@ -63,8 +66,8 @@ class ActorSolver {
   /// Whether limb `limb`'s fit can be used; a fit far above the limb's typical residual is
   /// retried without each marker in turn (a jumped or swapped marker).
   bool acceptFit(std::size_t limb, Points& points, RigidFit<S>& fit) const noexcept;
-  S weightFor(std::size_t limb, const Points& points, const Vec3<S>& joint_in_limb,
-              S full_weight) const noexcept;
+  /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
+  S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 
   /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
   /// it has one.
@@ -78,6 +81,14 @@ class ActorSolver {
   std::array<S, limbCount> outlierThreshold_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible
   std::array<S, jointCount> childWeight_{};
+  /// estimateWeight's least-squares model against the rotation method's own error, with
+  /// every marker visible (1 for SvdRotation, less for TriangleRotation).
+  std::array<S, jointCount> parentFactor_{};
+  std::array<S, jointCount> childFactor_{};
+  /// The marker left out of the limb's fit for this joint's estimate when every marker is
+  /// visible, because the method then estimates the joint better (-1: none).
+  std::array<int, jointCount> parentLeftOut_{};
+  std::array<int, jointCount> childLeftOut_{};
 };
 
 }  // namespace kiip

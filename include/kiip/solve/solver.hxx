@@ -37,8 +37,41 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
   for (std::size_t j = 0; j < jointCount; ++j) {
     const auto parent = static_cast<std::size_t>(Traits::jointParent[j]);
     const auto child = static_cast<std::size_t>(Traits::jointChild[j]);
-    parentWeight_[j] = estimateWeight(all_visible(parent), calibration_.jointInParent[j]);
-    childWeight_[j] = estimateWeight(all_visible(child), calibration_.jointInChild[j]);
+    // The rotation method's own error with every marker visible. A method that fits only
+    // some of them (TriangleRotation: the three spanning the largest triangle) can estimate a
+    // joint better from another subset, so each joint estimate may leave one marker out of
+    // its fit; a least-squares method never gains by that. The frame path's model of a
+    // partial cluster (estimateWeight) is scaled by how far that model is off for this
+    // method (1 for least squares, less for TriangleRotation).
+    auto calibrate_weight = [&](std::size_t limb, const Vec3<S>& c, S& full, S& factor,
+                                int& left_out) {
+      Points all = all_visible(limb);
+      const double fitted = fittedEstimateVariance<Rotation>(all, c);
+      double best = fitted;
+      left_out = -1;
+      if (all.size >= 4) {
+        for (int m = 0; m < all.size; ++m) {
+          all.visible[static_cast<std::size_t>(m)] = false;
+          const double candidate = fittedEstimateVariance<Rotation>(all, c);
+          all.visible[static_cast<std::size_t>(m)] = true;
+          // A clear gain only: rounding must not make a least-squares method drop a marker.
+          if (candidate < 0.98 * best) {
+            best = candidate;
+            left_out = m;
+          }
+        }
+      }
+      const S modelled_weight = estimateWeight(all, c);
+      const bool usable = std::isfinite(best) && best > 0.0 && std::isfinite(fitted) &&
+                          modelled_weight > S(0);
+      full = usable ? static_cast<S>(1.0 / best) : modelled_weight;
+      factor = usable ? static_cast<S>(1.0 / (fitted * static_cast<double>(modelled_weight)))
+                      : S(1);
+    };
+    calibrate_weight(parent, calibration_.jointInParent[j], parentWeight_[j], parentFactor_[j],
+                     parentLeftOut_[j]);
+    calibrate_weight(child, calibration_.jointInChild[j], childWeight_[j], childFactor_[j],
+                     childLeftOut_[j]);
   }
 }
 
@@ -70,12 +103,14 @@ bool ActorSolver<S, Topology, Rotation>::acceptFit(std::size_t limb, Points& poi
 }
 
 template <class S, class Topology, class Rotation>
-S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t limb, const Points& points,
-                                                const Vec3<S>& joint_in_limb,
-                                                S full_weight) const noexcept {
+S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t joint, std::size_t limb,
+                                                const Points& points) const noexcept {
+  const bool parent = Traits::jointParent[joint] == static_cast<int>(limb);
   if (points.size == Traits::limbMarkers[limb] && points.visibleCount() == points.size)
-    return full_weight;
-  return estimateWeight(points, joint_in_limb);
+    return parent ? parentWeight_[joint] : childWeight_[joint];
+  return estimateWeight(points, parent ? calibration_.jointInParent[joint]
+                                       : calibration_.jointInChild[joint]) *
+         (parent ? parentFactor_[joint] : childFactor_[joint]);
 }
 
 template <class S, class Topology, class Rotation>
@@ -129,18 +164,19 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   auto from_fit = [&](const RigidFit<S>& fit, std::size_t joint, std::size_t limb) {
     return Vec3<S>(fit.rotation * joint_in_limb(joint, limb) + fit.translation);
   };
-  // A limb without three good markers: fit its visible markers together with the joints it
-  // touches that are known without it (placed already, or estimated by the limb on their
-  // other side), leaving out `excluded`, the joint being estimated. Joint points are less
-  // certain than markers: `spread` returns the largest point variance, in units of the
-  // marker variance, so the estimate's weight can say so. A joint estimate also needs at
-  // least two markers of the limb's own (DESIGN.md §3.1); the limb's own transform, reported
-  // last, may come from joints alone.
+  // A limb without three good markers: fit its visible markers together with the joints it touches
+  // that are known without it (placed already, or estimated by the limb on their other side),
+  // leaving out `excluded`, the joint being estimated. Joint points are less certain than markers:
+  // `point_variance` returns each point's variance, in units of the marker variance, so that the
+  // estimate's weight can be the fit's own error model (estimateVariance): a fit of two markers and
+  // a joint has a short base and a long lever, and a single shared inflation factor let such
+  // estimates through. A joint estimate also needs at least two markers of the limb's own
+  // (DESIGN.md §3.1); the limb's own transform, reported last, may come from joints alone.
   std::array<S, jointCount> joint_variance{};
   auto rescue = [&](std::size_t limb, int excluded, int min_markers,
-                    RescuePoints& rescue_points, RigidFit<S>& fit, S& spread) {
+                    RescuePoints& rescue_points, RigidFit<S>& fit,
+                    std::array<S, RescuePoints::capacity>& point_variance) {
     int n = 0;
-    spread = S(1);
     const Points& own = points[limb];
     for (int i = 0; i < own.size; ++i) {
       const auto slot = static_cast<std::size_t>(i);
@@ -148,6 +184,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       rescue_points.reference[static_cast<std::size_t>(n)] = own.reference[slot];
       rescue_points.observed[static_cast<std::size_t>(n)] = own.observed[slot];
       rescue_points.visible[static_cast<std::size_t>(n)] = true;
+      point_variance[static_cast<std::size_t>(n)] = S(1);
       ++n;
     }
     if (n < min_markers) return false;
@@ -165,9 +202,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         variance = joint_variance[a];
       } else if (usable[other]) {
         observed = from_fit(fits[other], a, other);
-        const S w = weightFor(other, points[other], joint_in_limb(a, other),
-                              other == static_cast<std::size_t>(parent) ? parentWeight_[a]
-                                                                        : childWeight_[a]);
+        const S w = weightFor(a, other, points[other]);
         variance = w > S(0) ? S(1) / w : std::numeric_limits<S>::max();
       } else {
         continue;
@@ -175,7 +210,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       rescue_points.reference[static_cast<std::size_t>(n)] = joint_in_limb(a, limb);
       rescue_points.observed[static_cast<std::size_t>(n)] = observed;
       rescue_points.visible[static_cast<std::size_t>(n)] = true;
-      spread = std::max(spread, variance);
+      point_variance[static_cast<std::size_t>(n)] = variance;
       ++n;
     }
     rescue_points.size = n;
@@ -184,7 +219,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
 
   RescuePoints rescue_points;
   RigidFit<S> rescue_fit;
-  S spread = S(1);
+  std::array<S, RescuePoints::capacity> rescue_variance{};
   for (const int joint_index : Traits::jointOrder) {
     const auto j = static_cast<std::size_t>(joint_index);
     const auto p = static_cast<std::size_t>(Traits::jointParent[j]);
@@ -196,12 +231,23 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       const Vec3<S>& c = joint_in_limb(j, side);
       Vec3<S> estimate;
       S weight;
-      if (usable[side]) {
+      const int left_out = side == p ? parentLeftOut_[j] : childLeftOut_[j];
+      RigidFit<S> subset_fit;
+      if (usable[side] && left_out >= 0 && points[side].visibleCount() == points[side].size &&
+          [&] {
+            Points subset = points[side];
+            subset.visible[static_cast<std::size_t>(left_out)] = false;
+            return Rotation::fit(subset, subset_fit);
+          }()) {
+        estimate = from_fit(subset_fit, j, side);
+        weight = side == p ? parentWeight_[j] : childWeight_[j];
+      } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
-        weight = weightFor(side, points[side], c, side == p ? parentWeight_[j] : childWeight_[j]);
-      } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit, spread)) {
+        weight = weightFor(j, side, points[side]);
+      } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
+                        rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
-        weight = estimateWeight(rescue_points, c) / spread;
+        weight = S(1) / estimateVariance(rescue_points, rescue_variance, c);
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
         if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) continue;
         estimate = from_fit(rescue_fit, j, side);
@@ -237,7 +283,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
 
   // Limbs still without a transform: their markers and all their placed joints.
   for (std::size_t l = 0; l < limbCount; ++l) {
-    if (usable[l] || !rescue(l, -1, 0, rescue_points, rescue_fit, spread)) continue;
+    if (usable[l] || !rescue(l, -1, 0, rescue_points, rescue_fit, rescue_variance)) continue;
     fits[l] = rescue_fit;
     usable[l] = true;
     limb_quality[l] = Quality::Calculated;

@@ -85,6 +85,19 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(one_millimetre_noise, C, AllCases) {
                kiip::FullBody::joints[j].name << ": max " << result.joints[j].maxMm << " mm");
 }
 
+// Seed 4 at 1.75 m is where the triangle policy once reached 5.12 mm at a shoulder with every
+// marker visible (before each joint estimate could leave one marker out of the triangle).
+BOOST_AUTO_TEST_CASE_TEMPLATE(one_millimetre_noise_across_seeds, C, DoubleCases) {
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    ActorOptions options;
+    options.seed = seed;
+    options.noiseMm = 1.0;
+    const auto result = run<C>(options);
+    BOOST_TEST(result.meanMm <= 1.5, "seed " << seed);
+    BOOST_TEST(result.worstJointMaxMm() <= 5.0, "seed " << seed);
+  }
+}
+
 BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions, C, AllCases) {
   ActorOptions options;
   options.seed = 6;
@@ -100,20 +113,24 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions, C, AllCases) {
                kiip::FullBody::joints[j].name << ": max " << result.joints[j].maxMm << " mm");
 }
 
-// Across seeds the mean and the coverage hold everywhere; the single worst joint-frame of
-// 19,200 is a tail (a pelvis or chest with two markers left and its neighbour occluded) that
-// reaches 13.7 mm on seed 2 (docs/accuracy.md). Asserted here: what was measured, not hoped.
-BOOST_AUTO_TEST_CASE(noise_dropout_and_occlusions_across_seeds) {
+// The same row on more dropout patterns (the pattern depends on the seed): the worst
+// joint-frame is a shoulder or hip whose limbs both lost markers, which the rescue's variance
+// gate must keep under 10 mm without dropping coverage below 99.5 %. One joint-frame of the
+// triangle policy's 76,800 here is 10.02 mm (seed 4, frame 3579: the waist while the pelvis is
+// occluded, from the lower torso's 3 of 4 markers alone, so there is nothing to combine or
+// gate); its bound is 10.5 mm, SVD's 10 mm.
+BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions_across_seeds, C, DoubleCases) {
   for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     ActorOptions options;
     options.seed = seed;
     options.noiseMm = 1.0;
     options.dropout = 0.10;
     options.occlusions = 6;
-    const auto result = run<Case<double, SvdRotation>>(options);
+    const auto result = run<C>(options);
     BOOST_TEST(result.coverage >= 0.995, "seed " << seed);
     BOOST_TEST(result.meanMm <= 1.8, "seed " << seed);
-    BOOST_TEST(result.maxMm <= 15.0, "seed " << seed);
+    const double limit = std::is_same_v<typename C::Rotation, SvdRotation> ? 10.0 : 10.5;
+    BOOST_TEST(result.maxMm <= limit, "seed " << seed);
   }
 }
 
