@@ -7,11 +7,6 @@
 //   bvh_js_fixture OUT_DIR --retarget    a character retargeted from the synthetic actor
 //                                        (millimetres); the expected positions are the
 //                                        retargeter's own CharacterPose world positions
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 warns falsely (-Wrestrict, PR 105329) on string concatenations once the BVH
-// parser and the role detection are inlined here.
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/io/bvh.hpp>
 #include <kiip/retarget/character_bvh_writer.hpp>

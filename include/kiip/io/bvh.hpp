@@ -376,9 +376,15 @@ inline BvhFile parseBvh(std::string_view text, std::string_view name = "<memory>
   std::string_view token;
   BvhFile file;
 
-  auto expectToken = [&](std::string_view what) {
-    if (!lex.next(token))
-      failAt(name, lex.line(), "unexpected end of file: expected " + std::string(what));
+  // Messages are built only on failure, piecewise (GCC 12's -Wrestrict misfires on
+  // "'" + std::string(...) + "'" once this parser is inlined).
+  auto expectToken = [&](std::string_view what, char quote = '\0') {
+    if (lex.next(token)) return;
+    std::string message = "unexpected end of file: expected ";
+    if (quote) message += quote;
+    message += what;
+    if (quote) message += quote;
+    failAt(name, lex.line(), message);
   };
   auto number = [&](std::string_view what) {
     expectToken(what);
@@ -389,9 +395,13 @@ inline BvhFile parseBvh(std::string_view text, std::string_view name = "<memory>
     return v;
   };
   auto keyword = [&](std::string_view kw) {
-    expectToken("'" + std::string(kw) + "'");
-    if (!equalsIgnoringCase(token, kw))
-      failAt(name, lex.tokenLine(), "expected '" + std::string(kw) + "', found " + detail::quoted(token));
+    expectToken(kw, '\'');
+    if (equalsIgnoringCase(token, kw)) return;
+    std::string message = "expected '";
+    message += kw;
+    message += "', found ";
+    message += detail::quoted(token);
+    failAt(name, lex.tokenLine(), message);
   };
   // Reads a joint name (the rest of the line); a '{' at its end opens the body.
   auto jointName = [&](std::string_view kind) {

@@ -4,11 +4,6 @@
 // the actor's true bone direction, the root scale is the file's leg length over the actor's
 // in the file's units, outputs stay finite with foot planting, and retarget() does not
 // allocate.
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 warns falsely (-Wrestrict, PR 105329) on string concatenations once the BVH
-// parser is inlined here.
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>

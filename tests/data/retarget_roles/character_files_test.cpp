@@ -2,11 +2,6 @@
 // Characters from the shared BVH files: the role of every joint, read off the files'
 // hierarchies by hand; the rest from frame 0 against the BVH forward kinematics; and the
 // detected roles through the mapping file and back.
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 warns falsely (-Wrestrict, PR 105329) on the "'" + std::string(...) + "'" in
-// parseBvh once it is inlined here.
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/io/bvh.hpp>

@@ -8,8 +8,8 @@
 // Kiip's headers first: trc.hpp calls detail::quoted unqualified, which <iomanip>'s
 // std::quoted (pulled in by <sstream>) would make ambiguous.
 #if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 warns falsely (-Wrestrict, PR 105329) on string concatenations once the BVH and
-// role-map parsers are inlined here.
+// GCC 12 warns falsely (-Wrestrict, PR 105329) on this file's own short string assignments
+// (writeCharacter's joint names) once everything is inlined.
 #pragma GCC diagnostic ignored "-Wrestrict"
 #endif
 #include <kiip/io/bvh.hpp>

@@ -2,11 +2,6 @@
 // characterFromBvh on a hand-written file: names, parents, units, End Sites, the rest from
 // the offsets or from a frame (checked against transforms worked out by hand), roles on or
 // off, and the errors.
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 warns falsely (-Wrestrict, PR 105329) on the "'" + std::string(...) + "'" in
-// parseBvh once it is inlined here; the same code compiles cleanly elsewhere.
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/io/bvh.hpp>
