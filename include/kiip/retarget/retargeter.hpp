@@ -126,7 +126,6 @@ class Retargeter {
   void reset() noexcept {
     for (auto& d : limb_delta_) d.setIdentity();
     for (auto& q : limb_quat_) q.setIdentity();
-    have_pelvis_ = false;
     pelvis_ = rig_.basePelvis().template cast<S>();
     for (auto& f : feet_) f = Foot{};
     for (auto& d : detectors_) d.reset();
@@ -148,10 +147,7 @@ class Retargeter {
     const auto& hip_r = pose.joints[Rig::hipJoint[1]];
     const bool pelvis_fresh =
         hip_l.quality == Quality::Calculated && hip_r.quality == Quality::Calculated;
-    if (pelvis_fresh) {
-      pelvis_ = S(0.5) * (hip_l.position + hip_r.position);
-      have_pelvis_ = true;
-    }
+    if (pelvis_fresh) pelvis_ = S(0.5) * (hip_l.position + hip_r.position);
 
     // World rotations, root outwards.
     for (std::size_t j = 0; j < joint_count_; ++j) {
@@ -629,7 +625,6 @@ class Retargeter {
   std::array<Quat<S>, Traits::limbCount> limb_quat_{};
   std::array<bool, Traits::limbCount> limb_fresh_{};
   Vec3<S> pelvis_ = Vec3<S>::Zero();
-  bool have_pelvis_ = false;
   std::array<Foot, 2> feet_{};
   std::array<FootContactDetector, 2> detectors_{};
 };

@@ -20,6 +20,7 @@
 #include <kiip/synth/actor.hpp>
 
 #include "allocation_counter.hpp"
+#include "solved_take.hpp"
 #include "tolerance.hpp"
 
 namespace {
@@ -29,36 +30,11 @@ using kiip::SkeletonRole;
 using kiip::Vec3d;
 using kiip::synth::detail::Fb;
 namespace rt = kiip::retarget;
+template <class S>
+using Take = kiip::test::SolvedTake<S>;
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-/// A noise-free synthetic take solved in scalar S, with its ground truth.
-template <class S>
-struct Take {
-  kiip::synth::Actor actor;
-  kiip::Calibration<S, FullBody> calibration;
-  std::vector<kiip::ActorPose<S, FullBody>> poses;
-  std::vector<kiip::synth::GroundTruth<double>> truth;
-
-  explicit Take(const kiip::synth::ActorOptions& options) : actor(options) {
-    kiip::MarkerFrame<S, 62> base, frame;
-    actor.frame(actor.basePoseFrame(), base);
-    std::vector<kiip::MarkerFrame<S, 62>> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
-    kiip::CalibrationReport<FullBody> report;
-    BOOST_REQUIRE(kiip::calibrate<kiip::SvdRotation>(
-                      base, std::span<const kiip::MarkerFrame<S, 62>>(gym), calibration, report)
-                      .isOk());
-    const kiip::ActorSolver<S, FullBody, kiip::SvdRotation> solver(calibration);
-    for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
-      actor.frame(k, frame);
-      kiip::ActorPose<S, FullBody> pose;
-      (void)solver.solve(frame, pose);
-      poses.push_back(pose);
-      truth.push_back(actor.truth<double>(k));
-    }
-  }
-};
 
 template <class S>
 const Take<S>& take() {

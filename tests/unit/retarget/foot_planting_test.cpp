@@ -15,6 +15,8 @@
 #include <kiip/synth/actor.hpp>
 #include <kiip/synth/character.hpp>
 
+#include "solved_take.hpp"
+
 namespace {
 
 using kiip::FullBody;
@@ -23,30 +25,8 @@ using kiip::SkeletonRole;
 using kiip::Vec3d;
 using kiip::synth::detail::Fb;
 namespace rt = kiip::retarget;
+using WalkTake = kiip::test::SolvedTake<double>;
 
-struct WalkTake {
-  kiip::synth::Actor actor;
-  kiip::Calibration<double, FullBody> calibration;
-  std::vector<kiip::ActorPose<double, FullBody>> poses;
-
-  explicit WalkTake(const kiip::synth::ActorOptions& options) : actor(options) {
-    kiip::MarkerFrame<double, 62> base, frame;
-    actor.frame(actor.basePoseFrame(), base);
-    std::vector<kiip::MarkerFrame<double, 62>> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
-    kiip::CalibrationReport<FullBody> report;
-    BOOST_REQUIRE(kiip::calibrate<kiip::SvdRotation>(
-                      base, std::span<const kiip::MarkerFrame<double, 62>>(gym), calibration, report)
-                      .isOk());
-    const kiip::ActorSolver<double, FullBody, kiip::SvdRotation> solver(calibration);
-    for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
-      actor.frame(k, frame);
-      kiip::ActorPose<double, FullBody> pose;
-      (void)solver.solve(frame, pose);
-      poses.push_back(pose);
-    }
-  }
-};
 
 const WalkTake& walk() {
   static const WalkTake take({.seed = 5, .gymSeconds = 12.0, .performanceSeconds = 10.0,
