@@ -44,8 +44,7 @@ struct Scene {
                                         .noiseMm = 1.0, .plantedFeet = true}) {
     kiip::MarkerFrame<S, 62> base;
     actor.frame(actor.basePoseFrame(), base);
-    std::vector<kiip::MarkerFrame<S, 62>> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+    const auto gym = kiip::synth::gymFrames<S>(actor);
     kiip::CalibrationReport<FullBody> report;
     if (!kiip::calibrate<kiip::SvdRotation>(base, std::span<const kiip::MarkerFrame<S, 62>>(gym),
                                             calibration, report)

@@ -37,8 +37,7 @@ struct Scene {
       : actor(kiip::synth::ActorOptions{.seed = 3, .gymSeconds = gym_seconds,
                                         .performanceSeconds = 10, .noiseMm = 0.5}) {
     actor.frame(actor.basePoseFrame(), base);
-    gym.resize(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+    gym = kiip::synth::gymFrames<S>(actor);
     performance.resize(actor.frameCount() - actor.performanceBegin());
     for (std::size_t k = 0; k < performance.size(); ++k)
       actor.frame(actor.performanceBegin() + k, performance[k]);

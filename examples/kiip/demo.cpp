@@ -144,15 +144,7 @@ int runDemo(int argc, char** argv) {
   const synth::Actor& actor = kiip->reader().actor();
   if (synthetic_character) {
     // Visibly other proportions and another rest pose and hierarchy than the actor's.
-    character = synth::makeCharacter(actor.body(), {.scale = 0.85,
-                                                    .armScale = 1.15,
-                                                    .legScale = 0.9,
-                                                    .aPoseDegrees = 40.0,
-                                                    .spineJoints = 3,
-                                                    .neckJoints = 1,
-                                                    .forearmRoll = true,
-                                                    .fingerJoints = 3})
-                    .character;
+    character = synth::makeCharacter(actor.body(), synth::unlikeActorSpec()).character;
     character_name = "synthetic (0.85x, arms 1.15x, legs 0.9x, A-pose 40 deg, 3 spine joints, "
                      "forearm rolls, fingers)";
   }

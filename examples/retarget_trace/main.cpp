@@ -242,8 +242,7 @@ int main(int argc, char** argv) {
                                   .noiseMm = 0.5, .plantedFeet = true});
   kiip::MarkerFrame<double, 62> base, frame;
   actor.frame(actor.basePoseFrame(), base);
-  std::vector<kiip::MarkerFrame<double, 62>> gym(actor.gymEnd() - actor.gymBegin());
-  for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+  const auto gym = kiip::synth::gymFrames<double>(actor);
   kiip::Calibration<double, FullBody> calibration;
   kiip::CalibrationReport<FullBody> report;
   if (const kiip::Status status = kiip::calibrate<kiip::SvdRotation>(
@@ -257,15 +256,7 @@ int main(int argc, char** argv) {
 
   // The character of `kiip demo`: other proportions, an A-pose, another spine.
   const rt::Character character =
-      kiip::synth::makeCharacter(actor.body(), {.scale = 0.85,
-                                                .armScale = 1.15,
-                                                .legScale = 0.9,
-                                                .aPoseDegrees = 40.0,
-                                                .spineJoints = 3,
-                                                .neckJoints = 1,
-                                                .forearmRoll = true,
-                                                .fingerJoints = 3})
-          .character;
+      kiip::synth::makeCharacter(actor.body(), kiip::synth::unlikeActorSpec()).character;
   rt::RetargetOptions on;
   rt::RetargetOptions off;
   off.footPlanting.enabled = false;

@@ -127,8 +127,7 @@ void retargetCase(const std::string& out_dir) {
                                   .plantedFeet = true});
   kiip::MarkerFrame<double, 62> base, frame;
   actor.frame(actor.basePoseFrame(), base);
-  std::vector<kiip::MarkerFrame<double, 62>> gym(actor.gymEnd() - actor.gymBegin());
-  for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+  const auto gym = kiip::synth::gymFrames<double>(actor);
   kiip::Calibration<double, FullBody> calibration;
   kiip::CalibrationReport<FullBody> report;
   if (!kiip::calibrate<kiip::SvdRotation>(

@@ -41,13 +41,7 @@ struct ActorRun {
   }
 };
 
-/// Gym frames of an actor, as the pipeline would have captured them.
-template <class S>
-std::vector<MarkerFrame<S, 62>> gymFrames(const synth::Actor& actor) {
-  std::vector<MarkerFrame<S, 62>> frames(actor.gymEnd() - actor.gymBegin());
-  for (std::size_t k = 0; k < frames.size(); ++k) actor.frame(actor.gymBegin() + k, frames[k]);
-  return frames;
-}
+using synth::gymFrames;
 
 template <class S, class Rotation>
 ActorRun<S> runActor(const synth::ActorOptions& options,

@@ -26,8 +26,7 @@ struct SolvedTake {
   explicit SolvedTake(const synth::ActorOptions& options) : actor(options) {
     MarkerFrame<S, 62> base, frame;
     actor.frame(actor.basePoseFrame(), base);
-    std::vector<MarkerFrame<S, 62>> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) actor.frame(actor.gymBegin() + k, gym[k]);
+    const auto gym = synth::gymFrames<S>(actor);
     CalibrationReport<FullBody> report;
     const Status status = calibrate<SvdRotation>(
         base, std::span<const MarkerFrame<S, 62>>(gym), calibration, report);

@@ -360,4 +360,12 @@ GroundTruth<S> Actor::truth(std::size_t k) const noexcept {
   return t;
 }
 
+/// The actor's gym frames, as a host's gym capture would hold them (set-up: allocates).
+template <class S>
+std::vector<MarkerFrame<S, 62>> gymFrames(const Actor& actor) {
+  std::vector<MarkerFrame<S, 62>> frames(actor.gymEnd() - actor.gymBegin());
+  for (std::size_t k = 0; k < frames.size(); ++k) actor.frame(actor.gymBegin() + k, frames[k]);
+  return frames;
+}
+
 }  // namespace kiip::synth

@@ -32,6 +32,20 @@ struct CharacterSpec {
   Mat3d orientation = Mat3d::Identity();  ///< the whole character turned at rest
 };
 
+/// A character visibly unlike the actor: 0.85x, arms 1.15x, legs 0.9x, a 40 degree A-pose,
+/// three spine joints and one neck joint, forearm roll joints, three-joint fingers
+/// (`kiip demo`'s character, and the foot-contact plot's in docs/retargeting.md).
+inline CharacterSpec unlikeActorSpec() {
+  return {.scale = 0.85,
+          .armScale = 1.15,
+          .legScale = 0.9,
+          .aPoseDegrees = 40.0,
+          .spineJoints = 3,
+          .neckJoints = 1,
+          .forearmRoll = true,
+          .fingerJoints = 3};
+}
+
 /// A character and, per joint, what it stands on in the actor.
 struct SyntheticCharacter {
   retarget::Character character;
