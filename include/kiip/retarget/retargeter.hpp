@@ -497,16 +497,13 @@ class Retargeter {
     // Per side: the pin, and the hips' drop (negative: a rise) that keeps a nearly straight
     // leg's reach, weighted by how far planting has blended in and how straight the leg is,
     // so it comes and goes smoothly; both feet planted share it.
-    std::array<Vec3<S>, 2> pinned_target{};
     std::array<S, 2> lowest_ankle{};
-    std::array<bool, 2> active{false, false};
     S drop = S(0), drop_weight = S(0);
     for (std::size_t s = 0; s < 2; ++s) {
       const Leg& leg = legs_[s];
       Foot& foot = feet_[s];
       FootState<S>& state = out.feet[s];
       if (leg.ankle < 0) continue;
-      active[s] = true;
       const auto& actor_ankle = pose.joints[Rig::ankleJoint[s]];
       double dt = 0.0;
       if (actor_ankle.quality == Quality::Calculated && actor_ankle.position.allFinite()) {
@@ -541,7 +538,6 @@ class Retargeter {
       // above the floor), so a heel that lifts may lift and a leg is never asked to reach
       // further down than the actor's does.
       foot.pin.y() = free.y();
-      pinned_target[s] = foot.pin;
       state.contact = contact;
       state.planting = foot.planting;
       state.pin = foot.pin;
@@ -573,14 +569,14 @@ class Retargeter {
 
     bool changed = drop != S(0);
     for (std::size_t s = 0; s < 2; ++s) {
-      if (!active[s]) continue;
       const Leg& leg = legs_[s];
+      if (leg.ankle < 0) continue;
       const Foot& foot = feet_[s];
       const auto a = static_cast<std::size_t>(leg.ankle);
       const Vec3<S> ankle = out.worldPosition[a];
       Vec3<S> free = ankle;
       free.y() = std::max(free.y(), lowest_ankle[s]);
-      const Vec3<S> target = free + foot.planting * (pinned_target[s] - free);
+      const Vec3<S> target = free + foot.planting * (foot.pin - free);
       if ((target - ankle).norm() <= S(1e-9) * (S(1) + ankle.norm())) continue;
 
       const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
