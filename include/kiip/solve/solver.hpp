@@ -27,6 +27,12 @@ struct SolveOptions {
   /// docs/accuracy.md with 10 % dropout and whole-limb occlusions, every joint stays within
   /// 10 mm with at least 99.69 % of joint-frames calculated.
   double maxRescueVarianceRatio = 6.0;
+  /// A joint is calculated only while the expected variance of its combined estimate is at
+  /// most this many times its variance with every marker of both limbs visible; beyond it the
+  /// joint is NotCalculated. One limb's complete cluster alone stays within it (at most 7.0 on
+  /// FullBody's synthetic actors: a waist from the upper torso, the lower torso occluded); a
+  /// three-marker upper torso alone (about 29, 5 mm RMS at 1 mm marker noise) does not.
+  double maxJointVarianceRatio = 16.0;
   /// Keep each bone at its calibrated length, walking from the root (DESIGN.md §3.4).
   bool keepBoneLengths = true;
 };

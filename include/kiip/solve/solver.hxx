@@ -267,6 +267,9 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
                           : Quality::NotCalculated;
       continue;
     }
+    // What is left may still be far less certain than the joint is with every marker seen
+    // (a waist from three markers of the upper torso alone, the lower torso occluded).
+    if (total * S(options_.maxJointVarianceRatio) < parentWeight_[j] + childWeight_[j]) continue;
     Vec3<S> position = sum / total;
     const int grand = Traits::proximalJoint[p];
     if (options_.keepBoneLengths && grand >= 0 &&

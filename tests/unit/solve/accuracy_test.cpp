@@ -115,10 +115,10 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions, C, AllCases) {
 
 // The same row on more dropout patterns (the pattern depends on the seed): the worst
 // joint-frame is a shoulder or hip whose limbs both lost markers, which the rescue's variance
-// gate must keep under 10 mm without dropping coverage below 99.5 %. One joint-frame of the
-// triangle policy's 76,800 here is 10.02 mm (seed 4, frame 3579: the waist while the pelvis is
-// occluded, from the lower torso's 3 of 4 markers alone, so there is nothing to combine or
-// gate); its bound is 10.5 mm, SVD's 10 mm.
+// gate must keep under 10 mm without dropping coverage below 99.5 %, or (seed 4, frame 3579)
+// the waist while the lower torso (pelvis) is occluded, from three of the upper torso's four
+// markers alone: 9.8 mm (SVD) and 10.02 mm (triangle) until the joint's own variance gate
+// (SolveOptions::maxJointVarianceRatio) left such a lone, poor estimate out.
 BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions_across_seeds, C, DoubleCases) {
   for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     ActorOptions options;
@@ -129,8 +129,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(noise_dropout_and_occlusions_across_seeds, C, Doub
     const auto result = run<C>(options);
     BOOST_TEST(result.coverage >= 0.995, "seed " << seed);
     BOOST_TEST(result.meanMm <= 1.8, "seed " << seed);
-    const double limit = std::is_same_v<typename C::Rotation, SvdRotation> ? 10.0 : 10.5;
-    BOOST_TEST(result.maxMm <= limit, "seed " << seed);
+    BOOST_TEST(result.maxMm <= 10.0, "seed " << seed);
   }
 }
 

@@ -106,6 +106,37 @@ BOOST_AUTO_TEST_CASE(an_occluded_limb_chain_is_not_calculated_not_stale) {
   BOOST_TEST((pose.joints[elbow].position - f.truth(1, elbow)).norm() < 1e-6);
 }
 
+BOOST_AUTO_TEST_CASE(a_joint_from_a_poor_estimate_alone_is_not_calculated) {
+  // The lower torso (pelvis) occluded and one of the upper torso's four markers hidden: the
+  // waist would rest on a three-marker cluster far from it alone (about 29 times its
+  // variance with every marker seen, 5 mm RMS at 1 mm marker noise), so it is left out; with
+  // the whole upper torso it is kept.
+  Fixture<double> f;
+  const kiip::ActorSolver<double, FullBody, SvdRotation> solver(f.calibration);
+  kiip::SolveOptions permissive;
+  permissive.maxJointVarianceRatio = 1e6;
+  const kiip::ActorSolver<double, FullBody, SvdRotation> ungated(f.calibration, permissive);
+  auto frame = f.frame(20);
+  const auto pelvis = static_cast<std::size_t>(Body::limbIndex("lower_torso"));
+  const auto chest = static_cast<std::size_t>(Body::limbIndex("upper_torso"));
+  for (int i = 0; i < Body::limbMarkers[pelvis]; ++i)
+    frame.markers[static_cast<std::size_t>(Body::markerOffset[pelvis] + i)].quality =
+        kiip::MarkerQuality::Bad;
+  const auto waist = static_cast<std::size_t>(Body::jointIndex("waist"));
+  kiip::ActorPose<double, FullBody> pose;
+  BOOST_TEST(solver.solve(frame, pose).isOk());
+  BOOST_TEST(pose.joints[waist].quality == Quality::Calculated);
+  BOOST_TEST((pose.joints[waist].position - f.truth(20, waist)).norm() < 1e-6);
+
+  frame.markers[static_cast<std::size_t>(Body::markerOffset[chest] + 3)].quality =
+      kiip::MarkerQuality::Bad;
+  BOOST_TEST(solver.solve(frame, pose).isOk());
+  BOOST_TEST(pose.joints[waist].quality == Quality::NotCalculated);
+  BOOST_TEST(std::isnan(pose.joints[waist].position.x()));
+  BOOST_TEST(ungated.solve(frame, pose).isOk());
+  BOOST_TEST(pose.joints[waist].quality == Quality::Calculated);
+}
+
 BOOST_AUTO_TEST_CASE(a_hidden_limb_between_solved_neighbours_is_fitted_from_its_joints) {
   Fixture<double> f;
   const kiip::ActorSolver<double, FullBody, SvdRotation> solver(f.calibration);
