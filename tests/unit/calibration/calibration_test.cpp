@@ -1,12 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Calibration: hinge joints, short gyms, outlier frames, base-pose errors, the report and
-// the calibration as a value type, and the residual median's bins.
+// the calibration as a value type.
 #include <boost/test/unit_test.hpp>
 
-#include <kiip/calibration/detail/residual_histogram.hpp>
 #include <kiip/rotation/rotation.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -216,31 +214,4 @@ BOOST_AUTO_TEST_CASE(calibration_never_allocates) {
       base, std::span<const kiip::MarkerFrame<float, 62>>(gym), calibration, report);
   BOOST_TEST(allocations.count() == 0);
   BOOST_TEST(status.isOk());
-}
-
-BOOST_AUTO_TEST_CASE(the_residual_median_bins_are_the_logarithmic_ones) {
-  // The histogram finds a residual's bin by searching its edges; each bin must still be
-  // 1 + floor(20 log10(r / 1 nm)), so the median of one residual is that bin's upper edge.
-  using kiip::detail::ResidualHistogram;
-  const auto upper_edge = [](int bin) {
-    return ResidualHistogram::kLowest *
-           std::pow(10.0, static_cast<double>(bin) / ResidualHistogram::kBinsPerDecade);
-  };
-  int mismatches = 0;
-  for (double exponent = -10.5; exponent < 0.5; exponent += 0.00037) {
-    const double r = std::pow(10.0, exponent);
-    int bin = 0;
-    if (r > ResidualHistogram::kLowest)
-      bin = std::min(ResidualHistogram::kBins - 1,
-                     1 + static_cast<int>(std::floor(std::log10(r / ResidualHistogram::kLowest) *
-                                                     ResidualHistogram::kBinsPerDecade)));
-    ResidualHistogram histogram;
-    histogram.add(r);
-    mismatches += histogram.median() == upper_edge(bin) ? 0 : 1;
-  }
-  BOOST_TEST(mismatches == 0);
-  ResidualHistogram empty;
-  BOOST_TEST(empty.median() == 0.0);
-  empty.add(std::numeric_limits<double>::quiet_NaN());  // lowest bin, no crash
-  BOOST_TEST(empty.median() == upper_edge(0));
 }

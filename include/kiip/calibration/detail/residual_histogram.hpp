@@ -32,25 +32,10 @@ class ResidualHistogram {
   }
 
  private:
-  /// 1 + floor(log10(r / kLowest) * kBinsPerDecade), clamped to the bins: the count of lower
-  /// bin edges at or below r, by a branch-free binary search (a logarithm per residual was a
-  /// tenth of the calibration's time).
   static int binOf(double r) noexcept {
     if (!(r > kLowest)) return 0;
-    const std::array<double, kBins>& edge = lowerEdges();
-    int b = 1;  // edge[b] <= r holds; find the last such b
-    for (int step = 128; step > 0; step /= 2)
-      b = b + step < kBins && edge[static_cast<std::size_t>(b + step)] <= r ? b + step : b;
-    return b;
-  }
-  /// edge[b] = kLowest * 10^((b - 1) / kBinsPerDecade): bin b >= 1 holds [edge[b], edge[b+1]).
-  static const std::array<double, kBins>& lowerEdges() noexcept {
-    static const std::array<double, kBins> edges = [] {
-      std::array<double, kBins> e{};
-      for (int b = 1; b < kBins; ++b) e[static_cast<std::size_t>(b)] = upperEdge(b - 1);
-      return e;
-    }();
-    return edges;
+    const int b = 1 + static_cast<int>(std::floor(std::log10(r / kLowest) * kBinsPerDecade));
+    return b < kBins - 1 ? b : kBins - 1;
   }
   static double upperEdge(int b) noexcept {
     return kLowest * std::pow(10.0, static_cast<double>(b) / kBinsPerDecade);
