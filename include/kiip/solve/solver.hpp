@@ -25,7 +25,7 @@ struct SolveOptions {
   /// that of the limb's estimate with every marker visible. Lower drops more joint-frames
   /// (NotCalculated) to keep the worst errors down: at 6, on the 15 synthetic actors of
   /// docs/accuracy.md with 10 % dropout and whole-limb occlusions, every joint stays within
-  /// 10 mm with at least 99.69 % of joint-frames calculated.
+  /// 10 mm with at least 99.64 % of joint-frames calculated (with maxJointVarianceRatio).
   double maxRescueVarianceRatio = 6.0;
   /// A joint is calculated only while the expected variance of its combined estimate is at
   /// most this many times its variance with every marker of both limbs visible; beyond it the
