@@ -46,6 +46,7 @@ foreach(folder IN LISTS data_folders)
 endforeach()
 
 add_subdirectory(compile_fail)
+add_subdirectory(stage_order)
 
 if(KIIP_HEADER_TESTS)
   # Every public header must compile on its own.
@@ -58,6 +59,8 @@ if(KIIP_HEADER_TESTS)
     file(CONFIGURE OUTPUT "${source}" CONTENT "#include <${header}>\n#include <${header}>\n")
     list(APPEND header_sources "${source}")
   endforeach()
+  # The pipeline with a host's own reader, compiled without the synthetic actor.
+  list(APPEND header_sources "${CMAKE_CURRENT_SOURCE_DIR}/headers/pipeline_own_reader.cpp")
   add_library(kiip_header_tests OBJECT ${header_sources})
   target_link_libraries(kiip_header_tests PRIVATE kiip::kiip kiip_project_options)
 endif()

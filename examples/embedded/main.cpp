@@ -3,6 +3,7 @@
 // object (UseGymCapacity), no log, built with -fno-exceptions -fno-rtti. The pipeline lives
 // in static storage; after start-up nothing is allocated (tests/unit/runtime proves it).
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/synthetic_reader.hpp>
 
 #include <algorithm>
 #include <cstdio>

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/synthetic_reader.hpp>
 
 #include <cstdio>
 

@@ -21,6 +21,7 @@
 #include <kiip/retarget/character_bvh_writer.hpp>
 #include <kiip/retarget/retargeter.hpp>
 #include <kiip/synth/character.hpp>
+#include <kiip/synth/synthetic_reader.hpp>
 
 #include "character.hpp"
 #include "cli.hpp"

@@ -4,6 +4,7 @@
 // array of labelled markers in millimetres, z-up. The reader converts each frame into Kiip's
 // frame and hands it over through a triple buffer, so neither side ever waits.
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/actor.hpp>
 
 #include <atomic>
 #include <chrono>

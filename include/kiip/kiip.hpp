@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Kiip's umbrella header: everything a host needs, from markers in to a solved skeleton
-// out, plus the synthetic actor. Include single headers instead to keep compile times down;
-// file formats (kiip/io/*.hpp) are not included here.
+// out, plus the synthetic actor (Kiip<>'s default reader). Include single headers instead to
+// keep compile times down (kiip/pipeline.hpp with your own reader skips the actor); file
+// formats (kiip/io/*.hpp) are not included here.
 #pragma once
 
 #include "kiip/version.hpp"
@@ -20,5 +21,6 @@
 #include "kiip/calibration/calibrate.hpp"
 #include "kiip/solve/solver.hpp"
 #include "kiip/synth/actor.hpp"
+#include "kiip/synth/synthetic_reader.hpp"
 #include "kiip/log/log.hpp"
 #include "kiip/pipeline.hpp"

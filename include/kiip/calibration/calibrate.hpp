@@ -17,7 +17,8 @@
 #include "kiip/calibration/joint_centres.hpp"
 #include "kiip/calibration/report.hpp"
 #include "kiip/core/status.hpp"
-#include "kiip/solve/limb_points.hpp"
+#include "kiip/fit/detail/all_limb_fits.hpp"
+#include "kiip/fit/limb_points.hpp"
 
 namespace kiip {
 
@@ -86,7 +87,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
 
   std::array<RigidFit<double>, L> fits;
   LimbPointsOf<double, Topology> points;
-  AllLimbFits<Rotation, double, Topology> fitter;
+  detail::AllLimbFits<Rotation, double, Topology> fitter;
   fitter.setTemplates(work.markerTemplate);
   fitter.fit(base_pose, work.markerTemplate, fits);
   for (std::size_t l = 0; l < L; ++l) {

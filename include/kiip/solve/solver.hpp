@@ -10,7 +10,8 @@
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/core/marker.hpp"
 #include "kiip/core/status.hpp"
-#include "kiip/solve/limb_points.hpp"
+#include "kiip/fit/fit_limbs.hpp"
+#include "kiip/fit/limb_points.hpp"
 #include "kiip/solve/pose.hpp"
 
 namespace kiip {
@@ -77,9 +78,7 @@ class ActorSolver {
 
   /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
   /// it has one.
-  using References =
-      std::array<typename RotationReference<Rotation, S, limbPointCapacity<Topology>>::type,
-                 limbCount>;
+  using References = RotationReferences<Rotation, S, limbPointCapacity<Topology>, limbCount>;
 
   Calibration<S, Topology> calibration_;
   References references_{};

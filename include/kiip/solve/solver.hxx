@@ -31,7 +31,7 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     }
     return points;
   };
-  if constexpr (requires { Rotation::reference(all_visible(0)); }) {
+  if constexpr (hasRotationReference<Rotation, S, limbPointCapacity<Topology>>) {
     for (std::size_t l = 0; l < limbCount; ++l) references_[l] = Rotation::reference(all_visible(l));
   }
   for (std::size_t j = 0; j < jointCount; ++j) {
@@ -143,13 +143,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   for (std::size_t l = 0; l < limbCount; ++l)
     gatherLimbPoints<Topology, S>(l, frame, calibration_.markerTemplate, points[l]);
   // A method that fits many limbs at once (SvdRotation) overlaps their iterations.
-  if constexpr (requires { Rotation::fitMany(points, references_, fits); }) {
-    Rotation::fitMany(points, references_, fits);
-  } else if constexpr (requires { Rotation::fitMany(points, fits); }) {
-    Rotation::fitMany(points, fits);
-  } else {
-    for (std::size_t l = 0; l < limbCount; ++l) Rotation::fit(points[l], fits[l]);
-  }
+  fitLimbs<Rotation>(points, references_, fits);
   for (std::size_t l = 0; l < limbCount; ++l) {
     usable[l] = acceptFit(l, points[l], fits[l]);
     limb_quality[l] = usable[l]                                     ? Quality::Calculated

@@ -5,6 +5,7 @@
 
 #include <kiip/io/file_reader.hpp>
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/actor.hpp>
 
 #include <cstdio>
 #include <string>

@@ -7,6 +7,7 @@
 #include <kiip/io/memory_reader.hpp>
 #include <kiip/pipeline.hpp>
 #include <kiip/synth/character.hpp>
+#include <kiip/synth/synthetic_reader.hpp>
 
 #include <cmath>
 #include <string>

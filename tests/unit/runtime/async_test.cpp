@@ -6,6 +6,8 @@
 
 #include <kiip/io/memory_reader.hpp>
 #include <kiip/pipeline.hpp>
+#include <kiip/synth/actor.hpp>
+#include <kiip/synth/synthetic_reader.hpp>
 
 #include <atomic>
 #include <chrono>
