@@ -25,7 +25,11 @@ set(KIIP_SANITIZE "" CACHE STRING "Sanitizers for Kiip's own targets, e.g. addre
 set(KIIP_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real capture files (shared/data); tests that need it are skipped when absent")
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# A parent project that brings its own Eigen (add_subdirectory of Eigen's tree, or an
+# imported target) keeps it: Kiip looks for an installed one only when there is none.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+endif()
 include(GNUInstallDirs)  # before the target: its install interface names CMAKE_INSTALL_INCLUDEDIR
 
 add_library(kiip INTERFACE)
