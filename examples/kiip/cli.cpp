@@ -45,14 +45,16 @@ InputFile readInput(const std::string& path, std::optional<io::UpAxis> up) {
   return in;
 }
 
-JointsCsv::JointsCsv(const std::string& path) : path_(path) {
+JointsCsv::JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names)
+    : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) fail(("cannot open '" + path + "' for writing").c_str());
   buffer_ = "frame,time";
-  for (std::size_t j = 0; j < Traits::jointCount; ++j)
+  const std::size_t joints = joint_names.empty() ? Traits::jointCount : joint_names.size();
+  for (std::size_t j = 0; j < joints; ++j)
     for (char axis : {'x', 'y', 'z'}) {
       buffer_ += ',';
-      buffer_ += Traits::jointName(j);
+      buffer_ += joint_names.empty() ? Traits::jointName(j) : joint_names[j];
       buffer_ += '.';
       buffer_ += axis;
     }

@@ -21,6 +21,7 @@
 #include <kiip/io/trajectories.hpp>
 #include <kiip/io/trc.hpp>
 #include <kiip/topology/presets.hpp>
+#include <kiip/topology/runtime.hpp>
 #include <kiip/topology/traits.hpp>
 
 namespace kiip::cli {
@@ -28,6 +29,10 @@ namespace kiip::cli {
 using Topology = FullBody;
 using Traits = TopologyTraits<Topology>;
 inline constexpr std::string_view topologyName = "FullBody";
+/// The skeleton of a marker set with joint lines: room for 32 limbs, 256 markers, 8 on a
+/// limb (docs/topology.md). Its calibration files say `topology runtime`.
+using RuntimeSkeleton = RuntimeTopology<32, 256, 8>;
+inline constexpr std::string_view runtimeTopologyName = "runtime";
 
 /// Bad usage: main prints "kiip <command>: <message>" and a hint to --help, exits 2.
 struct UsageError : std::runtime_error {
@@ -206,7 +211,8 @@ inline std::optional<io::UpAxis> upOption(const Option& up) {
 /// topology joint; one row per frame, empty cells for joints not given.
 class JointsCsv {
  public:
-  explicit JointsCsv(const std::string& path);
+  /// Columns for `joint_names` (default: FullBody's joints).
+  explicit JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names = {});
   ~JointsCsv();
   JointsCsv(const JointsCsv&) = delete;
   JointsCsv& operator=(const JointsCsv&) = delete;

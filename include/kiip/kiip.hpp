@@ -13,6 +13,7 @@
 #include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/topology/presets.hpp"
+#include "kiip/topology/runtime.hpp"
 #include "kiip/topology/spec.hpp"
 #include "kiip/topology/traits.hpp"
 #include "kiip/rotation/rotation.hpp"

@@ -35,13 +35,14 @@
 #include "kiip/solve/solver.hpp"
 #include "kiip/synth/synthetic_reader.hpp"
 #include "kiip/topology/presets.hpp"
+#include "kiip/topology/runtime.hpp"
 
 namespace kiip {
 
 namespace detail {
 template <class Topology, class S>
 struct DefaultReaderFor {
-  using type = NullReader<MarkerFrame<S, TopologyTraits<Topology>::markerCount>>;
+  using type = NullReader<MarkerFrame<S, TopologyTraitsOf<Topology>::markerCapacity>>;
 };
 template <class S>
 struct DefaultReaderFor<FullBody, S> {
@@ -95,13 +96,18 @@ class Kiip {
   static constexpr bool canRetarget = retarget::isRetargetable<Topology>();
 
   static_assert(kiip::Scalar<Scalar>, "kiip: UseScalar<> takes float or double");
-  static_assert(TopologyDescription<Topology>,
-                "kiip: UseTopology<> needs a type with `static constexpr std::array limbs` of "
+  static_assert(KiipTopology<Topology>,
+                "kiip: UseTopology<> needs a RuntimeTopology<> or a type with `static constexpr std::array limbs` of "
                 "kiip::LimbSpec and `joints` of kiip::JointSpec");
-  using Traits = TopologyTraits<Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
-  static constexpr std::size_t jointCount = Traits::jointCount;
-  static constexpr std::size_t markerCount = Traits::markerCount;
+  using Traits = TopologyTraitsOf<Topology>;
+  /// Whether the skeleton is given at run time (UseTopology<RuntimeTopology<...>>).
+  static constexpr bool runtimeTopology = Traits::isRuntime;
+  /// The sizes of the getters' arrays: the topology's counts, or a RuntimeTopology's
+  /// capacities (then topology().limbCount, jointCount and markerCount say how many of
+  /// their entries are in use; the rest stay NotCalculated).
+  static constexpr std::size_t limbCount = Traits::limbCapacity;
+  static constexpr std::size_t jointCount = Traits::jointCapacity;
+  static constexpr std::size_t markerCount = Traits::markerCapacity;
   using Frame = MarkerFrame<Scalar, markerCount>;
   using Host = Convert<Convention>;
   using Limbs = std::array<LimbState<Scalar>, limbCount>;
@@ -116,19 +122,38 @@ class Kiip {
 
   /// Set-up: the reader is default-constructed in place. The log is always built in place
   /// (use log() to set a FileLog's path before anything is logged).
-  Kiip() : Kiip(std::in_place) {}
+  Kiip()
+    requires(!runtimeTopology)
+      : Kiip(std::in_place) {}
   /// Set-up: takes a reader by value (it must be movable).
   explicit Kiip(Reader reader)
-    requires std::move_constructible<Reader>
+    requires std::move_constructible<Reader> && (!runtimeTopology)
       : reader_(std::move(reader)) {
     status_.write(Status::ok());
   }
   /// Set-up: builds the reader in place from `args`, for readers that cannot move (a vendor
   /// SDK holding a pointer to them).
   template <class... Args>
+    requires(!runtimeTopology)
   explicit Kiip(std::in_place_t, Args&&... args) : reader_(std::forward<Args>(args)...) {
     status_.write(Status::ok());
   }
+  /// Set-up, with a RuntimeTopology: the skeleton (RuntimeTopology::make or a marker-set
+  /// file's) and the reader, by value or built in place from `args`.
+  Kiip(const Traits& topology, Reader reader)
+    requires std::move_constructible<Reader> && runtimeTopology
+      : reader_(std::move(reader)), topology_(topology) {
+    setTopology();
+  }
+  template <class... Args>
+    requires runtimeTopology
+  explicit Kiip(const Traits& topology, std::in_place_t, Args&&... args)
+      : reader_(std::forward<Args>(args)...), topology_(topology) {
+    setTopology();
+  }
+  /// The limbs and joints solved (for a compile-time topology, an empty object whose
+  /// members are TopologyTraits' constants).
+  [[nodiscard]] const Traits& topology() const noexcept { return topology_; }
   /// Options for the next calibration and solver (set-up; call before processGymMotion()).
   void setCalibrationOptions(const CalibrationOptions& options) { calibration_options_ = options; }
   void setSolveOptions(const SolveOptions& options) { solve_options_ = options; }
@@ -201,6 +226,9 @@ class Kiip {
 
   /// Uses a calibration saved earlier instead of a gym motion; processing starts at once.
   Status useCalibration(const CalibrationType& calibration) {
+    if (!(calibration.topology == topology_))
+      return {StatusCode::InvalidInput,
+              "useCalibration: the calibration is for another topology than the pipeline's"};
     if (const Status character = prepareCharacter(); !character) return character;
     pending_calibration_ = calibration;
     request(kUseCalibration);
@@ -528,16 +556,16 @@ class Kiip {
       case ReadResult::Frame: break;
     }
     frames_read_.fetch_add(1, std::memory_order_relaxed);
-    if (frame_.count != markerCount) {
+    if (frame_.count != topology_.markerCount) {
       frames_rejected_.fetch_add(1, std::memory_order_relaxed);
       log_.post(LogLevel::Warning, "kiip: frame at %.3f s rejected: %u markers, expected %u",
-                frame_.time, frame_.count, markerCount);
+                frame_.time, frame_.count, topology_.markerCount);
       return true;
     }
     markers_.write(frame_);
     switch (task()) {
       case Task::FindBasePose:
-        if (isBasePose(frame_)) {
+        if (isBasePose(frame_, topology_.markerCount)) {
           base_pose_ = frame_;
           has_base_pose_.store(true, std::memory_order_release);
           setTask(Task::None);
@@ -581,7 +609,7 @@ class Kiip {
       }
 #endif
     }
-    for (std::size_t j = 0; j < jointCount; ++j) {
+    for (std::size_t j = 0; j < topology_.jointCount; ++j) {
       char warning[192];
       if (describeWarning(report_, j, warning, sizeof warning) > 0)
         log_.postText(LogLevel::Warning, warning);
@@ -603,7 +631,16 @@ class Kiip {
     retargetFrame();
   }
 
+  void setTopology() noexcept {
+    calibration_ = CalibrationType(topology_);
+    pending_calibration_ = calibration_;
+    setStatus(topology_.limbCount == 0
+                  ? Status(StatusCode::InvalidInput, "kiip: the run-time topology has no limbs")
+                  : Status::ok());
+  }
+
   Reader reader_;
+  [[no_unique_address]] Traits topology_{};
   Log log_;
   CalibrationOptions calibration_options_;
   SolveOptions solve_options_;

@@ -29,32 +29,32 @@ inline Mat3d frameAlong(Vec3d axis) noexcept {
 /// Fills boneLength, anatomicalFrame and limbLength from the joint centres and templates.
 template <class Topology>
 void computeAnatomy(Calibration<double, Topology>& c) noexcept {
-  using T = TopologyTraits<Topology>;
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
-    const auto parent = static_cast<std::size_t>(T::jointParent[j]);
-    const int grand = T::proximalJoint[parent];
+  const auto& T = c.topology;
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
+    const auto parent = static_cast<std::size_t>(T.jointParent[j]);
+    const int grand = T.proximalJoint[parent];
     c.boneLength[j] =
         grand < 0 ? 0.0
                   : (c.jointInParent[j] - c.jointInChild[static_cast<std::size_t>(grand)]).norm();
   }
-  for (std::size_t l = 0; l < T::limbCount; ++l) {
-    const int first = T::markerOffset[l];
-    const int count = T::limbMarkers[l];
+  for (std::size_t l = 0; l < T.limbCount; ++l) {
+    const int first = T.markerOffset[l];
+    const int count = T.limbMarkers[l];
     Vec3d centroid = Vec3d::Zero();
     for (int i = 0; i < count; ++i) centroid += c.markerTemplate[static_cast<std::size_t>(first + i)];
     centroid /= count;
 
-    const int proximal = T::proximalJoint[l];
-    const int distal = T::firstDistalJoint[l];
+    const int proximal = T.proximalJoint[l];
+    const int distal = T.firstDistalJoint[l];
     Vec3d from = centroid;
     if (proximal >= 0) {
       from = c.jointInChild[static_cast<std::size_t>(proximal)];
-    } else if (T::distalJointCount[l] >= 2) {
+    } else if (T.distalJointCount[l] >= 2) {
       // The root: from the middle of its other distal joints (the hips) to the first.
       Vec3d sum = Vec3d::Zero();
       int n = 0;
-      for (std::size_t j = 0; j < T::jointCount; ++j)
-        if (T::jointParent[j] == static_cast<int>(l) && static_cast<int>(j) != distal) {
+      for (std::size_t j = 0; j < T.jointCount; ++j)
+        if (T.jointParent[j] == static_cast<int>(l) && static_cast<int>(j) != distal) {
           sum += c.jointInParent[j];
           ++n;
         }

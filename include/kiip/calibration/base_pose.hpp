@@ -11,10 +11,12 @@
 
 namespace kiip {
 
-/// True when `frame` can serve as a base pose: all `Capacity` markers present and visible.
+/// True when `frame` can serve as a base pose: all `markers` markers (by default the
+/// frame's capacity; a RuntimeTopology's markerCount) present and visible.
 template <class S, std::size_t Capacity>
-[[nodiscard]] bool isBasePose(const MarkerFrame<S, Capacity>& frame) noexcept {
-  return frame.count == Capacity && frame.allVisible();
+[[nodiscard]] bool isBasePose(const MarkerFrame<S, Capacity>& frame,
+                              std::size_t markers = Capacity) noexcept {
+  return frame.count == markers && frame.allVisible();
 }
 
 /// Index of the first base-pose frame in `frames`, or nullopt.

@@ -53,6 +53,8 @@ struct CalibrationOptions {
 /// \param base_pose every marker visible (isBasePose); its positions become the first
 ///   templates and define the zero of every limb rotation.
 /// \param gym frames of the gym motion, in any order; occluded markers are fine.
+/// \param out its topology (a RuntimeTopology's; see Calibration(topology)) is the one
+///   calibrated; frames must carry that topology's marker count.
 /// \return Ok, or InvalidInput / CalibrationFailed with a reason naming the limb or marker.
 ///   On failure `out` is left unchanged. noexcept, no allocation; computed in double
 ///   whatever S is.
@@ -60,38 +62,52 @@ template <class Rotation, class Topology, class S, std::size_t M>
 Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame<S, M>> gym,
                  Calibration<S, Topology>& out, CalibrationReport<Topology>& report,
                  const CalibrationOptions& options = {}) noexcept {
-  using T = TopologyTraits<Topology>;
-  static_assert(M == T::markerCount,
-                "kiip: the marker frames' capacity must equal the topology's marker count");
+  using Traits = TopologyTraitsOf<Topology>;
+  static_assert(M == Traits::markerCapacity,
+                "kiip: the marker frames' capacity must equal the topology's marker count "
+                "(a RuntimeTopology's marker capacity)");
   detail::checkRotationMethod<Rotation, double, limbPointCapacity<Topology>>();
-  constexpr std::size_t L = T::limbCount;
-  constexpr std::size_t J = T::jointCount;
+  // Array sizes are capacities; loops run to the topology's counts (the same for a
+  // compile-time topology).
+  constexpr std::size_t LC = Traits::limbCapacity;
+  constexpr std::size_t JC = Traits::jointCapacity;
+  const Traits& T = out.topology;
+  const std::size_t L = T.limbCount;
+  const std::size_t J = T.jointCount;
+  const std::size_t markers = T.markerCount;
   char reason[Status::kCapacity];
 
-  if (!isBasePose(base_pose)) {
-    std::size_t missing = 0;
-    while (missing < M && base_pose.markers[missing].visible()) ++missing;
-    const auto limb = static_cast<std::size_t>(T::markerLimb[missing < M ? missing : 0]);
-    const std::string_view name = T::limbName(limb);
+  if (L == 0) return {StatusCode::InvalidInput, "calibrate: the calibration has no topology"};
+  if (base_pose.count != markers) {
     std::snprintf(reason, sizeof reason,
-                  "base pose: marker %zu (limb %.*s, #%d) is not visible; every marker must be",
-                  missing, static_cast<int>(name.size()), name.data(),
-                  static_cast<int>(missing) - T::markerOffset[limb] + 1);
+                  "base pose: %zu markers, but the topology has %zu", base_pose.count, markers);
     return {StatusCode::InvalidInput, reason};
   }
 
-  Calibration<double, Topology> work;
-  for (std::size_t m = 0; m < M; ++m)
+  if (!isBasePose(base_pose, markers)) {
+    std::size_t missing = 0;
+    while (missing < markers && base_pose.markers[missing].visible()) ++missing;
+    const auto limb = static_cast<std::size_t>(T.markerLimb[missing < markers ? missing : 0]);
+    const std::string_view name = T.limbName(limb);
+    std::snprintf(reason, sizeof reason,
+                  "base pose: marker %zu (limb %.*s, #%d) is not visible; every marker must be",
+                  missing, static_cast<int>(name.size()), name.data(),
+                  static_cast<int>(missing) - T.markerOffset[limb] + 1);
+    return {StatusCode::InvalidInput, reason};
+  }
+
+  Calibration<double, Topology> work(T);
+  for (std::size_t m = 0; m < markers; ++m)
     work.markerTemplate[m] = base_pose.markers[m].position.template cast<double>();
 
-  std::array<RigidFit<double>, L> fits;
+  std::array<RigidFit<double>, LC> fits;
   LimbPointsOf<double, Topology> points;
-  AllLimbFits<Rotation, double, Topology> fitter;
+  AllLimbFits<Rotation, double, Topology> fitter(T);
   fitter.setTemplates(work.markerTemplate);
   fitter.fit(base_pose, work.markerTemplate, fits);
   for (std::size_t l = 0; l < L; ++l) {
     if (fits[l].ok()) continue;
-    const std::string_view name = T::limbName(l);
+    const std::string_view name = T.limbName(l);
     std::snprintf(reason, sizeof reason,
                   "base pose: the markers of limb %.*s are collinear or coincident",
                   static_cast<int>(name.size()), name.data());
@@ -100,7 +116,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   if (gym.empty()) return {StatusCode::CalibrationFailed, "no gym frames"};
 
   // Outlier thresholds from a sample of frames, fitted with the base-pose templates.
-  std::array<detail::ResidualHistogram, L> first_residuals{};
+  std::array<detail::ResidualHistogram, LC> first_residuals{};
   const std::size_t stride =
       gym.size() > options.medianSamples ? gym.size() / options.medianSamples : 1;
   for (std::size_t k = 0; k < gym.size(); k += stride) {
@@ -108,14 +124,14 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
     for (std::size_t l = 0; l < L; ++l)
       if (fits[l].ok()) first_residuals[l].add(fits[l].rms);
   }
-  std::array<double, L> threshold{};
+  std::array<double, LC> threshold{};
   for (std::size_t l = 0; l < L; ++l)
     threshold[l] = std::max(options.outlierFactor * first_residuals[l].median(),
                             options.outlierFloorMm * 1e-3);
 
   // Generalised Procrustes: a marker's template is its mean position in the limb's frame.
   for (int pass = 0; pass < options.templatePasses; ++pass) {
-    std::array<Vec3d, M> sum;
+    std::array<Vec3d, M> sum;  // M: the marker capacity
     std::array<int, M> seen{};
     for (auto& s : sum) s.setZero();
     const std::size_t template_stride =
@@ -127,8 +143,8 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
       fitter.fit(frame, work.markerTemplate, fits);
       for (std::size_t l = 0; l < L; ++l) {
         if (!fits[l].ok() || fits[l].rms > threshold[l]) continue;
-        for (int i = 0; i < T::limbMarkers[l]; ++i) {
-          const auto m = static_cast<std::size_t>(T::markerOffset[l] + i);
+        for (int i = 0; i < T.limbMarkers[l]; ++i) {
+          const auto m = static_cast<std::size_t>(T.markerOffset[l] + i);
           if (!frame.markers[m].visible()) continue;
           sum[m] += fits[l].rotation.transpose() *
                     (frame.markers[m].position.template cast<double>() - fits[l].translation);
@@ -137,16 +153,16 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
       }
     }
     std::array<Vec3d, M> refined = work.markerTemplate;
-    for (std::size_t m = 0; m < M; ++m)
+    for (std::size_t m = 0; m < markers; ++m)
       if (seen[m] > 0) refined[m] = sum[m] / seen[m];
     // Keep the gauge: the refined templates are placed where they best fit the base pose,
     // so that every limb's rotation is still measured from the base pose.
     for (std::size_t l = 0; l < L; ++l) {
-      gatherLimbPoints<Topology, double>(l, base_pose, refined, points);
+      gatherLimbPoints<Topology, double>(T, l, base_pose, refined, points);
       RigidFit<double> to_base;
       if (!Rotation::fit(points, to_base)) continue;
-      for (int i = 0; i < T::limbMarkers[l]; ++i) {
-        const auto m = static_cast<std::size_t>(T::markerOffset[l] + i);
+      for (int i = 0; i < T.limbMarkers[l]; ++i) {
+        const auto m = static_cast<std::size_t>(T.markerOffset[l] + i);
         work.markerTemplate[m] = to_base.rotation * refined[m] + to_base.translation;
       }
     }
@@ -155,24 +171,25 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
 
   // Joint systems over the gym motion, with the refined templates, each solved relative to
   // its prior: the midpoint of the two limbs' template centroids.
-  std::array<Vec3d, L> centroid;
+  std::array<Vec3d, LC> centroid;
   for (std::size_t l = 0; l < L; ++l) {
     centroid[l].setZero();
-    for (int i = 0; i < T::limbMarkers[l]; ++i)
-      centroid[l] += work.markerTemplate[static_cast<std::size_t>(T::markerOffset[l] + i)];
-    centroid[l] /= T::limbMarkers[l];
+    for (int i = 0; i < T.limbMarkers[l]; ++i)
+      centroid[l] += work.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)];
+    centroid[l] /= T.limbMarkers[l];
   }
-  std::array<JointSystem, J> systems{};
-  std::array<Vec3d, J> prior;
+  std::array<JointSystem, JC> systems{};
+  std::array<Vec3d, JC> prior;
   for (std::size_t j = 0; j < J; ++j) {
-    prior[j] = 0.5 * (centroid[static_cast<std::size_t>(T::jointParent[j])] +
-                      centroid[static_cast<std::size_t>(T::jointChild[j])]);
+    prior[j] = 0.5 * (centroid[static_cast<std::size_t>(T.jointParent[j])] +
+                      centroid[static_cast<std::size_t>(T.jointChild[j])]);
     systems[j].origin = prior[j];
   }
-  std::array<detail::ResidualHistogram, L> residuals{};
+  std::array<detail::ResidualHistogram, LC> residuals{};
   report = CalibrationReport<Topology>{};
+  report.topology = T;
   report.gymFrames = static_cast<int>(gym.size());
-  std::array<bool, L> usable{};
+  std::array<bool, LC> usable{};
   for (const auto& frame : gym) {
     fitter.fit(frame, work.markerTemplate, fits);
     for (std::size_t l = 0; l < L; ++l) {
@@ -182,8 +199,8 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
       ++(usable[l] ? report.limbs[l].framesFitted : report.limbs[l].framesRejected);
     }
     for (std::size_t j = 0; j < J; ++j) {
-      const auto a = static_cast<std::size_t>(T::jointParent[j]);
-      const auto b = static_cast<std::size_t>(T::jointChild[j]);
+      const auto a = static_cast<std::size_t>(T.jointParent[j]);
+      const auto b = static_cast<std::size_t>(T.jointChild[j]);
       if (!fits[a].ok() || !fits[b].ok()) continue;
       if (!usable[a] || !usable[b]) {
         ++report.joints[j].framesRejected;
@@ -201,7 +218,8 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   }
   for (std::size_t j = 0; j < J; ++j) {
     const JointSolution solution =
-        solveJointSystem(systems[j], prior[j], options.minAxisMotionDeg * degree);
+        solveJointSystem(systems[j], prior[j], options.minAxisMotionDeg * degree,
+                         T.jointHinge[j]);
     work.jointInParent[j] = solution.inParent;
     work.jointInChild[j] = solution.inChild;
     JointReport& r = report.joints[j];

@@ -77,9 +77,11 @@ struct JointSolution {
 
 /// Solves the system relative to `prior` (the same point for both limbs; template
 /// coordinates): x = x0 + N⁺(g − N x0), cutting eigen-directions of N whose relative motion
-/// is below `min_axis_motion` radians RMS. Never allocates.
+/// is below `min_axis_motion` radians RMS, and for a `hinge` (a joint the topology marks so)
+/// always the least-moved one, its axis: the centre stays at the prior along it. Never
+/// allocates.
 inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& prior,
-                                      double min_axis_motion) noexcept {
+                                      double min_axis_motion, bool hinge = false) noexcept {
   JointSolution out;
   out.inParent = prior;
   out.inChild = prior;
@@ -98,7 +100,7 @@ inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& pr
   JointSystem::Vec6 x = x0;
   double smallest_kept = 0.0;
   for (int i = 0; i < 6; ++i) {
-    if (values[i] <= cut) continue;
+    if (values[i] <= cut || (hinge && i == 0)) continue;
     const auto v = eigen.eigenvectors().col(i);
     x += v * (v.dot(g) / values[i]);
     if (out.rank == 0) smallest_kept = values[i];

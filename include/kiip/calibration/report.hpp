@@ -40,9 +40,11 @@ struct LimbReport {
 
 template <class Topology>
 struct CalibrationReport {
-  using Traits = TopologyTraits<Topology>;
-  std::array<JointReport, Traits::jointCount> joints{};
-  std::array<LimbReport, Traits::limbCount> limbs{};
+  using Traits = TopologyTraitsOf<Topology>;
+  /// The topology reported on (set by calibrate(); empty for a compile-time topology).
+  [[no_unique_address]] Traits topology{};
+  std::array<JointReport, Traits::jointCapacity> joints{};
+  std::array<LimbReport, Traits::limbCapacity> limbs{};
   int gymFrames = 0;
   int basePoseFrame = -1;  ///< index of the base pose in the frames given, when searched
 
@@ -58,9 +60,8 @@ struct CalibrationReport {
 template <class Topology>
 std::size_t describeWarning(const CalibrationReport<Topology>& report, std::size_t j,
                             char* out, std::size_t capacity) noexcept {
-  using T = TopologyTraits<Topology>;
   const JointReport& r = report.joints[j];
-  const std::string_view name = T::jointName(j);
+  const std::string_view name = report.topology.jointName(j);
   const int n = static_cast<int>(name.size());
   int written = 0;
   switch (r.warning) {
@@ -97,7 +98,7 @@ std::size_t describeWarning(const CalibrationReport<Topology>& report, std::size
 /// The whole report as text, one line per joint and a line per warning (set-up code).
 template <class Topology>
 std::string formatReport(const CalibrationReport<Topology>& report) {
-  using T = TopologyTraits<Topology>;
+  const auto& T = report.topology;
   std::string text;
   char line[256];
   std::snprintf(line, sizeof line, "calibration: %d gym frames\n", report.gymFrames);
@@ -105,16 +106,16 @@ std::string formatReport(const CalibrationReport<Topology>& report) {
   std::snprintf(line, sizeof line, "  %-20s %7s %5s %4s %10s %9s %8s %9s\n", "joint", "frames",
                 "rej", "rank", "condition", "rms mm", "rom deg", "axis deg");
   text += line;
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     const JointReport& r = report.joints[j];
-    const std::string_view name = T::jointName(j);
+    const std::string_view name = T.jointName(j);
     std::snprintf(line, sizeof line, "  %-20.*s %7d %5d %4d %10.3g %9.3f %8.1f %9.1f\n",
                   static_cast<int>(name.size()), name.data(), r.framesUsed, r.framesRejected,
                   r.rank, r.condition, r.rmsResidualMm, r.rangeOfMotionDeg,
                   r.leastAxisMotionDeg);
     text += line;
   }
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     if (describeWarning(report, j, line, sizeof line) > 0) {
       text += "  warning: ";
       text += line;

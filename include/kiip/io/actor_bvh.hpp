@@ -64,10 +64,10 @@ namespace kiip::io {
 template <class S, class Topology>
 class ActorBvhWriter {
  public:
-  using Traits = TopologyTraits<Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
-  static constexpr std::size_t jointCount = Traits::jointCount;
-  /// BVH joints: the root, then one per topology joint.
+  using Traits = TopologyTraitsOf<Topology>;
+  static constexpr std::size_t limbCount = Traits::limbCapacity;
+  static constexpr std::size_t jointCount = Traits::jointCapacity;
+  /// BVH joints: the root, then one per topology joint (at most; bvhJoints() in use).
   static constexpr std::size_t bvhJointCount = jointCount + 1;
 
   /// \param frame_time       seconds per frame (1 / the input rate), > 0
@@ -80,25 +80,27 @@ class ActorBvhWriter {
     if (!(units_per_metre > 0.0) || !std::isfinite(units_per_metre))
       fail("ActorBvhWriter: units_per_metre must be positive");
     const Calibration<double, Topology>& c = calibration_;
+    const Traits& T = c.topology;
+    bvhJoints_ = T.jointCount + 1;
     // Origins of each limb in its own template coordinates.
-    for (std::size_t l = 0; l < limbCount; ++l) {
-      const int proximal = Traits::proximalJoint[l];
+    for (std::size_t l = 0; l < T.limbCount; ++l) {
+      const int proximal = T.proximalJoint[l];
       if (proximal >= 0) {
         origin_[l] = c.jointInChild[static_cast<std::size_t>(proximal)];
         continue;
       }
       Vec3d sum = Vec3d::Zero();
       int n = 0;
-      const int first = Traits::firstDistalJoint[l];
-      if (Traits::distalJointCount[l] >= 2) {
-        for (std::size_t j = 0; j < jointCount; ++j)
-          if (Traits::jointParent[j] == static_cast<int>(l) && static_cast<int>(j) != first) {
+      const int first = T.firstDistalJoint[l];
+      if (T.distalJointCount[l] >= 2) {
+        for (std::size_t j = 0; j < T.jointCount; ++j)
+          if (T.jointParent[j] == static_cast<int>(l) && static_cast<int>(j) != first) {
             sum += c.jointInParent[j];
             ++n;
           }
       } else {
-        for (int i = 0; i < Traits::limbMarkers[l]; ++i) {
-          sum += c.markerTemplate[static_cast<std::size_t>(Traits::markerOffset[l] + i)];
+        for (int i = 0; i < T.limbMarkers[l]; ++i) {
+          sum += c.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)];
           ++n;
         }
       }
@@ -106,18 +108,18 @@ class ActorBvhWriter {
     }
     // BVH joints: 0 the root limb, then the topology joints root outwards (jointOrder),
     // so that every parent precedes its children.
-    const auto root = static_cast<std::size_t>(Traits::root);
-    std::string root_name(Traits::limbName(root));
-    if (Traits::findJoint(root_name)) root_name += "_root";
+    const auto root = static_cast<std::size_t>(T.root);
+    std::string root_name(T.limbName(root));
+    if (T.findJoint(root_name)) root_name += "_root";
     bvhOfLimb_[root] = 0;
     limbOfBvh_[0] = root;
     jointOfBvh_[0] = -1;
     builder_.addJoint(root_name, -1, origin_[root] * scale_, order);
     restRootPosition_ = origin_[root];
-    for (std::size_t i = 0; i < jointCount; ++i) {
-      const auto j = static_cast<std::size_t>(Traits::jointOrder[i]);
-      const auto parent_limb = static_cast<std::size_t>(Traits::jointParent[j]);
-      const auto child_limb = static_cast<std::size_t>(Traits::jointChild[j]);
+    for (std::size_t i = 0; i < T.jointCount; ++i) {
+      const auto j = static_cast<std::size_t>(T.jointOrder[i]);
+      const auto parent_limb = static_cast<std::size_t>(T.jointParent[j]);
+      const auto child_limb = static_cast<std::size_t>(T.jointChild[j]);
       const int b = static_cast<int>(i + 1);
       bvhOfJoint_[j] = b;
       bvhOfLimb_[child_limb] = b;
@@ -125,12 +127,12 @@ class ActorBvhWriter {
       jointOfBvh_[static_cast<std::size_t>(b)] = static_cast<int>(j);
       const int parent = bvhOfLimb_[parent_limb];
       offset_[static_cast<std::size_t>(b)] = c.jointInParent[j] - origin_[parent_limb];
-      builder_.addJoint(Traits::jointName(j), parent, offset_[static_cast<std::size_t>(b)] * scale_,
+      builder_.addJoint(T.jointName(j), parent, offset_[static_cast<std::size_t>(b)] * scale_,
                         order);
     }
-    for (std::size_t b = 0; b < bvhJointCount; ++b) {
+    for (std::size_t b = 0; b < bvhJoints_; ++b) {
       const std::size_t l = limbOfBvh_[b];
-      if (Traits::distalJointCount[l] == 0)
+      if (T.distalJointCount[l] == 0)
         builder_.setEndSite(static_cast<int>(b),
                             c.anatomicalFrame[l].col(0) * (c.limbLength[l] * scale_));
     }
@@ -165,7 +167,8 @@ class ActorBvhWriter {
       return r.determinant() > 0.0;
     };
 
-    for (std::size_t b = 0; b < bvhJointCount; ++b) {
+    const Traits& T = calibration_.topology;
+    for (std::size_t b = 0; b < bvhJoints_; ++b) {
       const std::size_t l = limbOfBvh_[b];
       // The calculated distal joints of this limb: their rest offsets and solved positions.
       std::array<Vec3d, jointCount> rest;
@@ -175,8 +178,8 @@ class ActorBvhWriter {
         solved[i].setZero();
       }
       std::size_t n = 0;
-      for (std::size_t j = 0; j < jointCount; ++j)
-        if (Traits::jointParent[j] == static_cast<int>(l) && joint_ok(static_cast<int>(j))) {
+      for (std::size_t j = 0; j < T.jointCount; ++j)
+        if (T.jointParent[j] == static_cast<int>(l) && joint_ok(static_cast<int>(j))) {
           rest[n] = offset_[static_cast<std::size_t>(bvhOfJoint_[j])];
           solved[n] = joint_at(static_cast<int>(j));
           ++n;
@@ -232,7 +235,9 @@ class ActorBvhWriter {
       local_rotation[b] = Eigen::Quaterniond(local);
     }
     builder_.addFrame((position[0] - restRootPosition_) * scale_,
-                      std::vector<Eigen::Quaterniond>(local_rotation.begin(), local_rotation.end()));
+                      std::vector<Eigen::Quaterniond>(
+                          local_rotation.begin(),
+                          local_rotation.begin() + static_cast<std::ptrdiff_t>(bvhJoints_)));
   }
 
   [[nodiscard]] const BvhFile& file() const noexcept { return builder_.file(); }
@@ -279,6 +284,7 @@ class ActorBvhWriter {
   }
 
   Calibration<double, Topology> calibration_;
+  std::size_t bvhJoints_ = 0;  ///< the topology's joints + 1
   double scale_ = 1.0;
   BvhBuilder builder_;
   std::array<Vec3d, limbCount> origin_{};

@@ -94,6 +94,7 @@ constexpr std::string_view scalarName() noexcept {
 /// scalar double                        # the S it was saved from (informative)
 /// limbs 17 lower_torso upper_torso ... # counts and names, in topology order
 /// joints 16 waist neck ...
+/// skeleton <joint> <parent limb> <child limb> [hinge]   # RuntimeTopology only: its tree
 /// markers 62
 /// marker <limb> <n> x y z              # markerTemplate of the limb's n-th marker (1-based)
 /// joint <name> parent x y z child x y z bone b   # jointInParent, jointInChild, boneLength
@@ -121,8 +122,8 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
                               std::string_view topology_name, std::string_view comment = {}) {
   static_assert(std::is_same_v<S, float> || std::is_same_v<S, double>,
                 "kiip: calibration files hold float or double calibrations");
-  using T = TopologyTraits<Topology>;
   const Calibration<S, Topology>& c = calibration;
+  const auto& T = c.topology;
   if (topology_name.empty() || topology_name.find_first_of(" \t\r\n#") != std::string_view::npos)
     fail("encodeCalibration: the topology name must be one word");
   std::string out = "kiip-calibration " + std::to_string(calibrationFileVersion) + "\n";
@@ -137,17 +138,28 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
   out += topology_name;
   out += "\nscalar ";
   out += detail::scalarName<S>();
-  out += "\nlimbs " + std::to_string(T::limbCount);
-  for (std::size_t l = 0; l < T::limbCount; ++l) {
+  out += "\nlimbs " + std::to_string(T.limbCount);
+  for (std::size_t l = 0; l < T.limbCount; ++l) {
     out += ' ';
-    out += T::limbName(l);
+    out += T.limbName(l);
   }
-  out += "\njoints " + std::to_string(T::jointCount);
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  out += "\njoints " + std::to_string(T.jointCount);
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     out += ' ';
-    out += T::jointName(j);
+    out += T.jointName(j);
   }
-  out += "\nmarkers " + std::to_string(T::markerCount) + '\n';
+  if constexpr (TopologyTraitsOf<Topology>::isRuntime) {
+    for (std::size_t j = 0; j < T.jointCount; ++j) {
+      out += "\nskeleton ";
+      out += T.jointName(j);
+      out += ' ';
+      out += T.limbName(static_cast<std::size_t>(T.jointParent[j]));
+      out += ' ';
+      out += T.limbName(static_cast<std::size_t>(T.jointChild[j]));
+      if (T.jointHinge[j]) out += " hinge";
+    }
+  }
+  out += "\nmarkers " + std::to_string(T.markerCount) + '\n';
   auto vec = [&](const Vec3<S>& v) {
     for (int a = 0; a < 3; ++a) {
       out += ' ';
@@ -159,18 +171,18 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
     detail::appendHexFloat(out, static_cast<double>(v));
   };
   out += "# marker <limb> <n> x y z: template positions, metres, base-pose world frame\n";
-  for (std::size_t l = 0; l < T::limbCount; ++l)
-    for (int i = 0; i < T::limbMarkers[l]; ++i) {
+  for (std::size_t l = 0; l < T.limbCount; ++l)
+    for (int i = 0; i < T.limbMarkers[l]; ++i) {
       out += "marker ";
-      out += T::limbName(l);
+      out += T.limbName(l);
       out += ' ' + std::to_string(i + 1);
-      vec(c.markerTemplate[static_cast<std::size_t>(T::markerOffset[l] + i)]);
+      vec(c.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)]);
       out += '\n';
     }
   out += "# joint <name> parent x y z child x y z bone b\n";
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     out += "joint ";
-    out += T::jointName(j);
+    out += T.jointName(j);
     out += " parent";
     vec(c.jointInParent[j]);
     out += " child";
@@ -180,9 +192,9 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
     out += '\n';
   }
   out += "# limb <name> length l residual r frame <x axis> <y axis> <z axis>\n";
-  for (std::size_t l = 0; l < T::limbCount; ++l) {
+  for (std::size_t l = 0; l < T.limbCount; ++l) {
     out += "limb ";
-    out += T::limbName(l);
+    out += T.limbName(l);
     out += " length";
     num(c.limbLength[l]);
     out += " residual";
@@ -203,7 +215,8 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
 /// \param name           used in error messages: "name:line: what is wrong"
 /// Every field must appear exactly once, and the file must end with `end` (so a truncated
 /// file is an error). The topology name, the limb and joint counts and names (in order) and
-/// the marker count must match `Topology`. Numbers may be hexadecimal or decimal floats;
+/// the marker count must match `Topology` (`topology`, for a RuntimeTopology), and so must
+/// each `skeleton` line where the file has them (a RuntimeTopology's file does). Numbers may be hexadecimal or decimal floats;
 /// non-finite ones are errors. A file saved from float loads into double exactly; one saved
 /// from double loads into float rounded to nearest (as Calibration::cast).
 /// Errors (kiip::fail, naming the line): a missing or unknown first line or version, a
@@ -212,17 +225,20 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
 /// Set-up code: allocates.
 template <class S, class Topology>
 Calibration<S, Topology> decodeCalibration(std::string_view text,
+                                           const TopologyTraitsOf<Topology>& topology,
                                            std::string_view topology_name = {},
                                            std::string_view name = "<memory>") {
   static_assert(std::is_same_v<S, float> || std::is_same_v<S, double>,
                 "kiip: calibration files hold float or double calibrations");
-  using T = TopologyTraits<Topology>;
+  const auto& T = topology;
   using detail::failAt;
   using detail::quoted;
-  Calibration<S, Topology> c;
-  std::vector<char> have_marker(T::markerCount, 0);
-  std::vector<char> have_joint(T::jointCount, 0);
-  std::vector<char> have_limb(T::limbCount, 0);
+  Calibration<S, Topology> c(topology);
+  std::vector<char> have_marker(T.markerCount, 0);
+  std::vector<char> have_joint(T.jointCount, 0);
+  std::vector<char> have_limb(T.limbCount, 0);
+  std::vector<char> have_skeleton(T.jointCount, 0);
+  std::size_t skeleton_lines = 0;
   bool have_topology = false, have_scalar = false, have_limbs = false, have_joints = false,
        have_markers = false, ended = false, first = true;
 
@@ -321,13 +337,34 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         failAt(name, at, "expected 'float' or 'double', found " + quoted(tokens[1]));
     } else if (key == "limbs") {
       once(have_limbs, key);
-      names("limbs", "limb", T::limbCount, [](std::size_t l) { return T::limbName(l); });
+      names("limbs", "limb", T.limbCount, [&](std::size_t l) { return T.limbName(l); });
     } else if (key == "joints") {
       once(have_joints, key);
-      names("joints", "joint", T::jointCount, [](std::size_t j) { return T::jointName(j); });
+      names("joints", "joint", T.jointCount, [&](std::size_t j) { return T.jointName(j); });
+    } else if (key == "skeleton") {
+      if (tokens.size() != 4 && !(tokens.size() == 5 && tokens[4] == "hinge"))
+        failAt(name, at,
+               "expected 'skeleton <joint> <parent limb> <child limb> [hinge]', found " +
+                   quoted(content));
+      const auto joint = T.findJoint(tokens[1]);
+      if (!joint) failAt(name, at, "unknown joint " + quoted(tokens[1]) + " in " + shown);
+      const auto j = static_cast<std::size_t>(*joint);
+      if (have_skeleton[j])
+        failAt(name, at, "'skeleton " + std::string(tokens[1]) + "' is given twice");
+      have_skeleton[j] = 1;
+      ++skeleton_lines;
+      const std::string_view parent = T.limbName(static_cast<std::size_t>(T.jointParent[j]));
+      const std::string_view child = T.limbName(static_cast<std::size_t>(T.jointChild[j]));
+      const bool hinge = tokens.size() == 5;
+      if (tokens[2] != parent || tokens[3] != child || hinge != static_cast<bool>(T.jointHinge[j]))
+        failAt(name, at,
+               "joint '" + std::string(tokens[1]) + "' joins " + std::string(tokens[2]) + " to " +
+                   std::string(tokens[3]) + (hinge ? " (hinge)" : "") + " in the file but " +
+                   std::string(parent) + " to " + std::string(child) +
+                   (T.jointHinge[j] ? " (hinge)" : "") + " in " + shown);
     } else if (key == "markers") {
       once(have_markers, key);
-      count("markers", T::markerCount);
+      count("markers", T.markerCount);
       sized(2, "markers <count>");
     } else if (key == "marker" || key == "joint" || key == "limb") {
       if (!header_done)
@@ -336,16 +373,16 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
                    "' before the header (topology, scalar, limbs, joints, markers) is complete");
       if (key == "marker") {
         sized(6, "marker <limb> <n> x y z");
-        const auto limb = T::findLimb(tokens[1]);
+        const auto limb = T.findLimb(tokens[1]);
         if (!limb) failAt(name, at, "unknown limb " + quoted(tokens[1]));
         const auto l = static_cast<std::size_t>(*limb);
         std::uint64_t n = 0;
         if (!detail::parseCount(tokens[2], n) || n < 1 ||
-            n > static_cast<std::uint64_t>(T::limbMarkers[l]))
+            n > static_cast<std::uint64_t>(T.limbMarkers[l]))
           failAt(name, at,
                  "marker number " + quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
-                     "' must be 1 to " + std::to_string(T::limbMarkers[l]));
-        const auto m = static_cast<std::size_t>(T::markerOffset[l]) + static_cast<std::size_t>(n - 1);
+                     "' must be 1 to " + std::to_string(T.limbMarkers[l]));
+        const auto m = static_cast<std::size_t>(T.markerOffset[l]) + static_cast<std::size_t>(n - 1);
         if (have_marker[m])
           failAt(name, at, "marker " + std::string(tokens[1]) + " " + std::string(tokens[2]) +
                                " is given twice");
@@ -353,7 +390,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         c.markerTemplate[m] = vec(3);
       } else if (key == "joint") {
         sized(12, "joint <name> parent x y z child x y z bone b");
-        const auto joint = T::findJoint(tokens[1]);
+        const auto joint = T.findJoint(tokens[1]);
         if (!joint) failAt(name, at, "unknown joint " + quoted(tokens[1]));
         const auto j = static_cast<std::size_t>(*joint);
         if (have_joint[j])
@@ -367,7 +404,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         c.boneLength[j] = number(tokens[11]);
       } else {
         sized(16, "limb <name> length l residual r frame <9 numbers>");
-        const auto limb = T::findLimb(tokens[1]);
+        const auto limb = T.findLimb(tokens[1]);
         if (!limb) failAt(name, at, "unknown limb " + quoted(tokens[1]));
         const auto l = static_cast<std::size_t>(*limb);
         if (have_limb[l])
@@ -404,16 +441,28 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
   if (!have_limbs) note("limbs");
   if (!have_joints) note("joints");
   if (!have_markers) note("markers");
-  for (std::size_t l = 0; l < T::limbCount; ++l)
-    for (int i = 0; i < T::limbMarkers[l]; ++i)
-      if (!have_marker[static_cast<std::size_t>(T::markerOffset[l] + i)])
-        note("marker " + std::string(T::limbName(l)) + " " + std::to_string(i + 1));
-  for (std::size_t j = 0; j < T::jointCount; ++j)
-    if (!have_joint[j]) note("joint " + std::string(T::jointName(j)));
-  for (std::size_t l = 0; l < T::limbCount; ++l)
-    if (!have_limb[l]) note("limb " + std::string(T::limbName(l)));
+  for (std::size_t l = 0; l < T.limbCount; ++l)
+    for (int i = 0; i < T.limbMarkers[l]; ++i)
+      if (!have_marker[static_cast<std::size_t>(T.markerOffset[l] + i)])
+        note("marker " + std::string(T.limbName(l)) + " " + std::to_string(i + 1));
+  for (std::size_t j = 0; j < T.jointCount; ++j)
+    if (!have_joint[j]) note("joint " + std::string(T.jointName(j)));
+  for (std::size_t l = 0; l < T.limbCount; ++l)
+    if (!have_limb[l]) note("limb " + std::string(T.limbName(l)));
+  if (skeleton_lines > 0)
+    for (std::size_t j = 0; j < T.jointCount; ++j)
+      if (!have_skeleton[j]) note("skeleton " + std::string(T.jointName(j)));
   if (!missing.empty()) failAt(name, 0, "missing: " + missing);
   return c;
+}
+
+/// The same for a compile-time topology.
+template <class S, class Topology>
+  requires TopologyDescription<Topology>
+Calibration<S, Topology> decodeCalibration(std::string_view text,
+                                           std::string_view topology_name = {},
+                                           std::string_view name = "<memory>") {
+  return decodeCalibration<S, Topology>(text, TopologyTraits<Topology>{}, topology_name, name);
 }
 
 /// Writes `calibration` to `path` (see encodeCalibration). Errors name the path.
@@ -426,10 +475,19 @@ void saveCalibration(const std::string& path, const Calibration<S, Topology>& ca
 /// Reads the calibration file at `path` (see decodeCalibration); errors name the path and
 /// line ("session.kcal:12: ...").
 template <class S, class Topology>
+  requires TopologyDescription<Topology>
 Calibration<S, Topology> loadCalibration(const std::string& path,
                                          std::string_view topology_name = {}) {
   const std::string text = detail::readTextFile(path);
   return decodeCalibration<S, Topology>(text, topology_name, path);
+}
+/// The same for a RuntimeTopology: the file must hold this topology (names, counts, tree).
+template <class S, class Topology>
+Calibration<S, Topology> loadCalibration(const std::string& path,
+                                         const TopologyTraitsOf<Topology>& topology,
+                                         std::string_view topology_name = {}) {
+  const std::string text = detail::readTextFile(path);
+  return decodeCalibration<S, Topology>(text, topology, topology_name, path);
 }
 
 }  // namespace kiip::io

@@ -24,7 +24,8 @@ namespace kiip::io {
 template <class S, class Topology>
 class FileReader {
  public:
-  static constexpr std::size_t markerCount = TopologyTraits<Topology>::markerCount;
+  /// The frames' capacity (a RuntimeTopology's: its frames carry columns.size() markers).
+  static constexpr std::size_t markerCount = TopologyTraitsOf<Topology>::markerCapacity;
   using Frame = MarkerFrame<S, markerCount>;
 
   /// Set-up: `columns` maps each marker slot to a file column (mapMarkers); `axes` says
@@ -35,7 +36,9 @@ class FileReader {
         columns_(std::move(columns)),
         coordinates_(fileCoordinates(trajectories_, axes)),
         pacer_(paced ? trajectories_.rate : 0.0) {
-    if (columns_.size() != markerCount) fail("file reader: the marker mapping has the wrong size");
+    if (TopologyTraitsOf<Topology>::isRuntime ? columns_.size() > markerCount
+                                              : columns_.size() != markerCount)
+      fail("file reader: the marker mapping has the wrong size");
     if (!(trajectories_.rate > 0.0)) fail("file reader: the file's frame rate is not positive");
     for (const int c : columns_)
       if (c >= static_cast<int>(trajectories_.markerCount()))

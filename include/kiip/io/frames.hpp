@@ -125,9 +125,10 @@ inline FileCoordinates fileCoordinates(const MarkerTrajectories& trajectories, A
 ///                  (mapMarkers' result); a negative column gives a missing marker.
 /// \param coords    the file's frame (fileCoordinates)
 /// Marker slot k takes column columns[k], converted to metres and Kiip's axes, Good when all
-/// three coordinates are finite, otherwise Bad with NaN coordinates. out.count = M,
-/// out.time = index / rate (seconds since the file's first frame).
-/// \pre index < frameCount(), columns.size() == M, every column < markerCount(), rate > 0.
+/// three coordinates are finite, otherwise Bad with NaN coordinates. out.count =
+/// columns.size() (M, or a RuntimeTopology's markerCount: the slots past it are left as they
+/// are), out.time = index / rate (seconds since the file's first frame).
+/// \pre index < frameCount(), columns.size() <= M, every column < markerCount(), rate > 0.
 /// noexcept, no allocation.
 template <class S, std::size_t M>
 void markerFrame(const MarkerTrajectories& trajectories, std::size_t index,
@@ -135,9 +136,9 @@ void markerFrame(const MarkerTrajectories& trajectories, std::size_t index,
                  MarkerFrame<S, M>& out) noexcept {
   const S nan = std::numeric_limits<S>::quiet_NaN();
   const std::size_t n = columns.size() < M ? columns.size() : M;
-  for (std::size_t k = 0; k < M; ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     Marker<S>& marker = out.markers[k];
-    const int column = k < n ? columns[k] : -1;
+    const int column = columns[k];
     if (column < 0 || !trajectories.valid(index, static_cast<std::size_t>(column))) {
       marker.position = Vec3<S>::Constant(nan);
       marker.quality = MarkerQuality::Bad;
@@ -147,7 +148,7 @@ void markerFrame(const MarkerTrajectories& trajectories, std::size_t index,
     marker.position = p.cast<S>();
     marker.quality = MarkerQuality::Good;
   }
-  out.count = M;
+  out.count = n;
   out.time = static_cast<double>(index) / trajectories.rate;
 }
 

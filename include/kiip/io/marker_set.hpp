@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The marker-set file: which capture labels sit on which limb of a topology, one line per
 // limb ("upper_arm_l: LUPA LELB LSHO \"genou1_ NewMarker\""), and the mapping from a
-// file's marker columns to the topology's marker slots that the solver's frames use.
+// file's marker columns to the topology's marker slots that the solver's frames use. With
+// `joint NAME: PARENT CHILD` lines the file defines its own skeleton (a RuntimeTopology).
 #pragma once
 
 #include <array>
@@ -13,20 +14,25 @@
 #include "kiip/config.hpp"
 #include "kiip/io/detail/text_file.hpp"
 #include "kiip/io/detail/text_parse.hpp"
+#include "kiip/topology/presets.hpp"
+#include "kiip/topology/runtime.hpp"
 #include "kiip/topology/traits.hpp"
 
 namespace kiip::io {
 
 /// The capture labels on each limb of `Topology`, in the topology's limb order.
-/// Class invariant (after parseMarkerSet): labels[l].size() == Traits::limbMarkers[l] for
-/// every limb, and no label appears twice.
-template <TopologyDescription Topology>
+/// Class invariant (after parseMarkerSet): labels[l].size() == topology.limbMarkers[l] for
+/// every limb, and no label appears twice. With a RuntimeTopology, `topology` is the
+/// skeleton the file defined (or FullBody, for a file without joint lines).
+template <KiipTopology Topology>
 struct MarkerSet {
-  using Traits = TopologyTraits<Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
+  using Traits = TopologyTraitsOf<Topology>;
+  static constexpr std::size_t limbCapacity = Traits::limbCapacity;
 
+  /// The limbs and joints the labels belong to (empty for a compile-time topology).
+  [[no_unique_address]] Traits topology{};
   /// labels[l][m]: the label of marker m of limb l (topology slot markerOffset[l] + m).
-  std::array<std::vector<std::string>, limbCount> labels;
+  std::array<std::vector<std::string>, limbCapacity> labels;
   /// Where the set came from, for error messages ("markers.txt" or "<memory>").
   std::string source = "<memory>";
 };
@@ -34,12 +40,12 @@ struct MarkerSet {
 namespace detail {
 
 /// The topology's limb names, comma-separated, for "unknown limb" messages.
-template <TopologyDescription Topology>
-std::string knownLimbs() {
+template <class Traits>
+std::string knownLimbs(const Traits& topology) {
   std::string out;
-  for (std::size_t l = 0; l < TopologyTraits<Topology>::limbCount; ++l) {
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
     if (l > 0) out += ", ";
-    out += TopologyTraits<Topology>::limbName(l);
+    out += topology.limbName(l);
   }
   return out;
 }
@@ -52,7 +58,47 @@ inline bool isBareLabel(std::string_view label) noexcept {
   return true;
 }
 
+/// A line's content without its comment ('#' outside quotes), trimmed.
+inline std::string_view markerSetContent(std::string_view line) noexcept {
+  bool in_quote = false;
+  std::size_t end = 0;
+  for (; end < line.size(); ++end) {
+    if (line[end] == '"') in_quote = !in_quote;
+    if (line[end] == '#' && !in_quote) break;
+  }
+  return trim(line.substr(0, end));
+}
+
+/// The name of a joint line ("joint hip_l: pelvis thigh_l"): what follows the word
+/// `joint` before the ':'; empty when `head` (the text before the ':') is a limb's name.
+inline std::string_view jointLineName(std::string_view head) noexcept {
+  if (head.size() < 6 || head.substr(0, 5) != "joint" || !isBlank(head[5])) return {};
+  return trim(head.substr(5));
+}
+
+/// A joint line as written.
+struct JointLine {
+  std::string name, parent, child;
+  bool hinge = false;
+  std::size_t line = 0;
+};
+
 }  // namespace detail
+
+/// True when the marker-set text has `joint` lines, so that it defines its own skeleton
+/// (read it with a RuntimeTopology).
+inline bool definesSkeleton(std::string_view text) {
+  detail::LineCursor lines(text);
+  std::string_view line;
+  while (lines.next(line)) {
+    const std::string_view content = detail::markerSetContent(line);
+    const std::size_t colon = content.find(':');
+    if (colon != std::string_view::npos &&
+        !detail::jointLineName(detail::trim(content.substr(0, colon))).empty())
+      return true;
+  }
+  return false;
+}
 
 /// Parses a marker-set file for `Topology`.
 ///
@@ -62,13 +108,24 @@ inline bool isBareLabel(std::string_view label) noexcept {
 /// '"'). The limb name is everything before the first ':' (trimmed), so labels themselves
 /// may contain ':' ("Subject:LASI"). Labels are listed in the limb's marker order.
 ///
+/// Lines `joint NAME: PARENT_LIMB CHILD_LIMB`, optionally followed by `hinge`, make the
+/// file define its own skeleton: its limbs are the limb lines (in file order, as many
+/// markers as labels) and its joints the joint lines; read it with a RuntimeTopology,
+/// which is then checked as validateTopology checks a compile-time one (snake_case unique
+/// names, at least 3 markers per limb, every joint between two known limbs, one root, no
+/// cycle) and against its capacities. Without joint lines the file is for `Topology`
+/// itself, or FullBody when `Topology` is a RuntimeTopology.
+///
 /// \param text  the whole file
 /// \param name  used in error messages: "name:line: ..."
 /// Errors (kiip::fail, each naming the line): a line without ':'; an unknown limb (the
 /// message lists the known limbs); a limb listed twice (both lines); a label used twice
 /// (both lines); an unterminated quote or empty label; a limb whose label count differs
 /// from the topology's marker count for it (fewer than 3 is always wrong: a rigid fit needs
-/// 3); and, naming the file, a topology limb that the file does not list.
+/// 3); and, naming the file, a topology limb that the file does not list. With joint
+/// lines: a malformed joint line, a joint defined twice, a joint line read for a
+/// compile-time topology, and every topology check above, on the line of the limb or joint
+/// at fault.
 ///
 /// **Example**
 /// \code
@@ -77,41 +134,91 @@ inline bool isBareLabel(std::string_view label) noexcept {
 /// std::vector<int> column = kiip::io::mapMarkers(set, walk.labels);
 /// // marker slot k of a FullBody frame is walk.point(frame, column[k])
 /// \endcode
-template <TopologyDescription Topology>
+template <KiipTopology Topology>
 MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name = "<memory>") {
   using namespace detail;
-  using Traits = TopologyTraits<Topology>;
+  using Traits = TopologyTraitsOf<Topology>;
+  constexpr std::size_t capacity = Traits::limbCapacity;
   MarkerSet<Topology> set;
   set.source = std::string(name);
-  std::array<std::size_t, Traits::limbCount> limb_line{};
+  // Own skeleton: limbs come from the limb lines, so there is no topology to check them
+  // against until the end.
+  const bool own_skeleton = Traits::isRuntime && definesSkeleton(text);
+  if constexpr (Traits::isRuntime)
+    if (!own_skeleton) set.topology = Traits::template of<FullBody>();
+  const Traits& topology = set.topology;
+  std::array<std::size_t, capacity> limb_line{};
+  std::vector<std::string> limb_names;  // own skeleton: in file order
+  std::vector<JointLine> joints;
   struct Seen {
     std::string_view label;
     std::size_t line;
     std::size_t limb;
   };
   std::vector<Seen> seen;
+  auto limb_name_of = [&](std::size_t l) -> std::string {
+    return own_skeleton ? limb_names[l] : std::string(topology.limbName(l));
+  };
   LineCursor lines(text);
   std::string_view line;
   while (lines.next(line)) {
     const std::size_t at = lines.number();
-    // Split off the comment, honouring quotes so that a quoted label may hold '#'.
-    bool in_quote = false;
-    std::size_t end = 0;
-    for (; end < line.size(); ++end) {
-      if (line[end] == '"') in_quote = !in_quote;
-      if (line[end] == '#' && !in_quote) break;
-    }
-    const std::string_view content = trim(line.substr(0, end));
+    const std::string_view content = markerSetContent(line);
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
       failAt(name, at, "expected 'limb: label label ...', found " + detail::quoted(content));
-    const std::string_view limb_name = trim(content.substr(0, colon));
-    const auto limb = Traits::findLimb(limb_name);
-    if (!limb)
-      failAt(name, at,
-             "unknown limb " + detail::quoted(limb_name) + "; known limbs: " + knownLimbs<Topology>());
-    const std::size_t l = static_cast<std::size_t>(*limb);
+    const std::string_view head = trim(content.substr(0, colon));
+    if (const std::string_view joint = jointLineName(head); !joint.empty()) {
+      if (!own_skeleton)
+        failAt(name, at,
+               "a joint line defines the file's own skeleton, but this marker set is read for "
+               "a compile-time topology; read it with a RuntimeTopology");
+      std::vector<std::string_view> words;
+      std::string_view rest = content.substr(colon + 1);
+      for (;;) {
+        while (!rest.empty() && isBlank(rest.front())) rest.remove_prefix(1);
+        if (rest.empty()) break;
+        std::size_t stop = 0;
+        while (stop < rest.size() && !isBlank(rest[stop])) ++stop;
+        words.push_back(rest.substr(0, stop));
+        rest.remove_prefix(stop);
+      }
+      if (words.size() < 2 || words.size() > 3 || (words.size() == 3 && words[2] != "hinge"))
+        failAt(name, at,
+               "expected 'joint NAME: PARENT_LIMB CHILD_LIMB' (optionally followed by "
+               "'hinge'), found " + detail::quoted(content));
+      for (const JointLine& other : joints)
+        if (other.name == joint)
+          failAt(name, at,
+                 "joint '" + std::string(joint) + "' is already defined on line " +
+                     std::to_string(other.line));
+      joints.push_back({std::string(joint), std::string(words[0]), std::string(words[1]),
+                        words.size() == 3, at});
+      continue;
+    }
+    const std::string_view limb_name = head;
+    std::size_t l = 0;
+    if (own_skeleton) {
+      l = limb_names.size();
+      for (std::size_t k = 0; k < limb_names.size(); ++k)
+        if (limb_names[k] == limb_name) l = k;
+      if (l == limb_names.size()) {
+        if (l >= capacity)
+          failAt(name, at,
+                 "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
+                     ", but this RuntimeTopology holds at most " + std::to_string(capacity) +
+                     " limbs (MaxLimbs)");
+        limb_names.emplace_back(limb_name);
+      }
+    } else {
+      const auto limb = topology.findLimb(limb_name);
+      if (!limb)
+        failAt(name, at,
+               "unknown limb " + detail::quoted(limb_name) + "; known limbs: " +
+                   knownLimbs(topology));
+      l = static_cast<std::size_t>(*limb);
+    }
     if (limb_line[l] != 0)
       failAt(name, at,
              "limb '" + std::string(limb_name) + "' is already listed on line " +
@@ -147,13 +254,26 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
           std::string message = "label '" + std::string(label) + "' is already used ";
           message += s.line == at ? std::string("on this line")
                                   : "on line " + std::to_string(s.line) + " (" +
-                                        std::string(Traits::limbName(s.limb)) + ")";
+                                        limb_name_of(s.limb) + ")";
           failAt(name, at, message);
         }
       seen.push_back({label, at, l});
       labels.emplace_back(label);
     }
-    const std::size_t expected = static_cast<std::size_t>(Traits::limbMarkers[l]);
+    if (own_skeleton) {
+      if (labels.size() < 3)
+        failAt(name, at,
+               "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                   " label(s); a rigid fit needs at least 3");
+      if (labels.size() > static_cast<std::size_t>(Traits::limbMarkerCapacity))
+        failAt(name, at,
+               "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                   " labels, but this RuntimeTopology holds at most " +
+                   std::to_string(Traits::limbMarkerCapacity) +
+                   " markers on one limb (MaxLimbMarkers)");
+      continue;
+    }
+    const std::size_t expected = static_cast<std::size_t>(topology.limbMarkers[l]);
     if (labels.size() < 3)
       failAt(name, at,
              "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
@@ -165,11 +285,32 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
                  " labels but the topology puts " + std::to_string(expected) +
                  " markers on it");
   }
+  if constexpr (Traits::isRuntime) {
+    if (own_skeleton) {
+      std::vector<LimbSpec> limb_specs;
+      for (std::size_t l = 0; l < limb_names.size(); ++l)
+        limb_specs.push_back({limb_names[l], static_cast<int>(set.labels[l].size())});
+      std::vector<JointSpec> joint_specs;
+      for (const JointLine& j : joints)
+        joint_specs.push_back({j.name, j.parent, j.child, j.hinge});
+      const TopologyCheck check = Traits::check(limb_specs, joint_specs, set.topology);
+      if (!check.status) {
+        const std::size_t at =
+            check.joint >= 0 && static_cast<std::size_t>(check.joint) < joints.size()
+                ? joints[static_cast<std::size_t>(check.joint)].line
+            : check.limb >= 0 && static_cast<std::size_t>(check.limb) < limb_names.size()
+                ? limb_line[static_cast<std::size_t>(check.limb)]
+                : 0;
+        failAt(name, at, std::string(check.status.reason()));
+      }
+      return set;
+    }
+  }
   std::string missing;
-  for (std::size_t l = 0; l < Traits::limbCount; ++l)
+  for (std::size_t l = 0; l < topology.limbCount; ++l)
     if (limb_line[l] == 0) {
       if (!missing.empty()) missing += ", ";
-      missing += Traits::limbName(l);
+      missing += topology.limbName(l);
     }
   if (!missing.empty())
     failAt(name, 0, "every limb of the topology must be listed; missing: " + missing);
@@ -177,7 +318,7 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
 }
 
 /// Reads a marker-set file; see parseMarkerSet. Errors name the path.
-template <TopologyDescription Topology>
+template <KiipTopology Topology>
 MarkerSet<Topology> readMarkerSet(const std::string& path) {
   const std::string text = detail::readTextFile(path);
   return parseMarkerSet<Topology>(text, path);
@@ -187,12 +328,12 @@ MarkerSet<Topology> readMarkerSet(const std::string& path) {
 /// in topology order, quoting labels that hold blanks or '#'. parseMarkerSet reads it back
 /// to an equal set. Errors (kiip::fail): an empty label or one containing '"' or a line
 /// break, which the format cannot hold.
-template <TopologyDescription Topology>
+template <KiipTopology Topology>
 std::string encodeMarkerSet(const MarkerSet<Topology>& set) {
-  using Traits = TopologyTraits<Topology>;
+  const auto& topology = set.topology;
   std::string out = "# Kiip marker set: limb: label label ... (one line per limb)\n";
-  for (std::size_t l = 0; l < Traits::limbCount; ++l) {
-    out += Traits::limbName(l);
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    out += topology.limbName(l);
     out += ':';
     for (const std::string& label : set.labels[l]) {
       if (label.empty() || detail::trim(label) != label ||
@@ -211,11 +352,23 @@ std::string encodeMarkerSet(const MarkerSet<Topology>& set) {
     }
     out += '\n';
   }
+  if constexpr (TopologyTraitsOf<Topology>::isRuntime) {
+    for (std::size_t j = 0; j < topology.jointCount; ++j) {
+      out += "joint ";
+      out += topology.jointName(j);
+      out += ": ";
+      out += topology.limbName(static_cast<std::size_t>(topology.jointParent[j]));
+      out += ' ';
+      out += topology.limbName(static_cast<std::size_t>(topology.jointChild[j]));
+      if (topology.jointHinge[j]) out += " hinge";
+      out += '\n';
+    }
+  }
   return out;
 }
 
 /// Writes `set` to `path`; see encodeMarkerSet.
-template <TopologyDescription Topology>
+template <KiipTopology Topology>
 void writeMarkerSet(const std::string& path, const MarkerSet<Topology>& set) {
   detail::writeTextFile(path, encodeMarkerSet(set));
 }
@@ -230,20 +383,20 @@ void writeMarkerSet(const std::string& path, const MarkerSet<Topology>& set) {
 /// Errors (kiip::fail): labels of the set that the file lacks (all listed, with their
 /// limbs), and labels that match more than one file column (ambiguous).
 /// Set-up code: allocates.
-template <TopologyDescription Topology>
+template <KiipTopology Topology>
 std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
                             const std::vector<std::string>& file_labels,
                             bool ignore_prefix = true) {
-  using Traits = TopologyTraits<Topology>;
-  std::vector<int> column(Traits::markerCount, -1);
+  const auto& topology = set.topology;
+  std::vector<int> column(topology.markerCount, -1);
   std::string missing, ambiguous;
   std::size_t missing_count = 0;
-  for (std::size_t l = 0; l < Traits::limbCount; ++l) {
-    if (set.labels[l].size() != static_cast<std::size_t>(Traits::limbMarkers[l]))
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    if (set.labels[l].size() != static_cast<std::size_t>(topology.limbMarkers[l]))
       detail::failAt(set.source, 0,
-             "limb '" + std::string(Traits::limbName(l)) + "' has " +
+             "limb '" + std::string(topology.limbName(l)) + "' has " +
                  std::to_string(set.labels[l].size()) + " labels but the topology puts " +
-                 std::to_string(Traits::limbMarkers[l]) + " markers on it");
+                 std::to_string(topology.limbMarkers[l]) + " markers on it");
     for (std::size_t m = 0; m < set.labels[l].size(); ++m) {
       const std::string_view want = detail::trim(set.labels[l][m]);
       int exact = -1, by_suffix = -1, exact_count = 0, suffix_count = 0;
@@ -268,7 +421,7 @@ std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
         missing += '\'';
         missing += want;
         missing += "' (";
-        missing += Traits::limbName(l);
+        missing += topology.limbName(l);
         missing += ')';
         ++missing_count;
       } else if (count > 1) {
@@ -279,7 +432,7 @@ std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
         ambiguous += std::to_string(count);
         ambiguous += " columns)";
       }
-      column[static_cast<std::size_t>(Traits::markerOffset[l]) + m] = found;
+      column[static_cast<std::size_t>(topology.markerOffset[l]) + m] = found;
     }
   }
   if (!missing.empty())

@@ -24,15 +24,20 @@ inline constexpr std::array<std::string_view, 16> rig_joints{
 }  // namespace detail
 
 /// Whether a topology names its limbs and joints as FullBody does, which is what the
-/// retargeter reads (lower_torso ... foot_r; waist ... ankle_r).
+/// retargeter reads (lower_torso ... foot_r; waist ... ankle_r). A RuntimeTopology is not
+/// (its names are not known at compile time).
 template <class Topology>
 constexpr bool isRetargetable() noexcept {
+  if constexpr (!TopologyDescription<Topology>) {
+    return false;
+  } else {
   using T = TopologyTraits<Topology>;
   for (std::string_view name : detail::rig_limbs)
     if (!T::findLimb(name)) return false;
   for (std::string_view name : detail::rig_joints)
     if (!T::findJoint(name)) return false;
   return true;
+  }
 }
 
 /// Limb and joint indices by body part ([side]: 0 left, 1 right), and the base-pose joint

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // ActorPose: the per-frame output of the actor solve, one LimbState per limb and one
-// JointState per joint, sized from the topology at compile time.
+// JointState per joint, sized from the topology at compile time (a RuntimeTopology's
+// capacities: the entries past its counts stay NotCalculated).
 #pragma once
 
 #include <array>
@@ -12,9 +13,9 @@ namespace kiip {
 
 template <class S, class Topology>
 struct ActorPose {
-  using Traits = TopologyTraits<Topology>;
-  std::array<LimbState<S>, Traits::limbCount> limbs{};
-  std::array<JointState<S>, Traits::jointCount> joints{};
+  using Traits = TopologyTraitsOf<Topology>;
+  std::array<LimbState<S>, Traits::limbCapacity> limbs{};
+  std::array<JointState<S>, Traits::jointCapacity> joints{};
   double time = 0.0;  ///< of the frame it was solved from, seconds
 
   [[nodiscard]] int calculatedJoints() const noexcept {

@@ -44,11 +44,13 @@ struct SolveOptions {
 template <class S, class Topology, class Rotation>
 class ActorSolver {
  public:
-  using Traits = TopologyTraits<Topology>;
-  using Frame = MarkerFrame<S, Traits::markerCount>;
+  using Traits = TopologyTraitsOf<Topology>;
+  using Frame = MarkerFrame<S, Traits::markerCapacity>;
   using Pose = ActorPose<S, Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
-  static constexpr std::size_t jointCount = Traits::jointCount;
+  /// Array sizes: the topology's counts, or a RuntimeTopology's capacities (the loops run
+  /// to topology().limbCount and jointCount).
+  static constexpr std::size_t limbCount = Traits::limbCapacity;
+  static constexpr std::size_t jointCount = Traits::jointCapacity;
 
   explicit ActorSolver(const Calibration<S, Topology>& calibration,
                        const SolveOptions& options = {}) noexcept;
@@ -63,11 +65,12 @@ class ActorSolver {
   [[nodiscard]] const Calibration<S, Topology>& calibration() const noexcept {
     return calibration_;
   }
+  [[nodiscard]] const Traits& topology() const noexcept { return calibration_.topology; }
 
  private:
   using Points = LimbPointsOf<S, Topology>;
   /// A limb's markers plus every joint it touches: the points of a rescue fit.
-  using RescuePoints = LimbPoints<S, Traits::maxLimbMarkers + Traits::maxAdjacentJoints>;
+  using RescuePoints = LimbPoints<S, Traits::limbMarkerCapacity + Traits::adjacentJointCapacity>;
 
   /// Whether limb `limb`'s fit can be used; a fit far above the limb's typical residual is
   /// retried without each marker in turn (a jumped or swapped marker).

@@ -16,27 +16,29 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
                                                 const SolveOptions& options) noexcept
     : calibration_(calibration), options_(options) {
   detail::checkRotationMethod<Rotation, S, limbPointCapacity<Topology>>();
-  for (std::size_t l = 0; l < limbCount; ++l)
+  const Traits& topology = calibration_.topology;
+  for (std::size_t l = 0; l < topology.limbCount; ++l)
     outlierThreshold_[l] =
         std::max(static_cast<S>(options_.outlierFactor) * calibration_.typicalResidual[l],
                  static_cast<S>(options_.outlierFloorMm * 1e-3));
   auto all_visible = [&](std::size_t limb) {
     Points points;
-    points.size = Traits::limbMarkers[limb];
+    points.size = topology.limbMarkers[limb];
     for (int i = 0; i < points.size; ++i) {
       const auto slot = static_cast<std::size_t>(i);
       points.reference[slot] =
-          calibration_.markerTemplate[static_cast<std::size_t>(Traits::markerOffset[limb] + i)];
+          calibration_.markerTemplate[static_cast<std::size_t>(topology.markerOffset[limb] + i)];
       points.visible[slot] = true;
     }
     return points;
   };
   if constexpr (requires { Rotation::reference(all_visible(0)); }) {
-    for (std::size_t l = 0; l < limbCount; ++l) references_[l] = Rotation::reference(all_visible(l));
+    for (std::size_t l = 0; l < topology.limbCount; ++l)
+      references_[l] = Rotation::reference(all_visible(l));
   }
-  for (std::size_t j = 0; j < jointCount; ++j) {
-    const auto parent = static_cast<std::size_t>(Traits::jointParent[j]);
-    const auto child = static_cast<std::size_t>(Traits::jointChild[j]);
+  for (std::size_t j = 0; j < topology.jointCount; ++j) {
+    const auto parent = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto child = static_cast<std::size_t>(topology.jointChild[j]);
     // The rotation method's own error with every marker visible. A method that fits only
     // some of them (TriangleRotation: the three spanning the largest triangle) can estimate a
     // joint better from another subset, so each joint estimate may leave one marker out of
@@ -105,8 +107,9 @@ bool ActorSolver<S, Topology, Rotation>::acceptFit(std::size_t limb, Points& poi
 template <class S, class Topology, class Rotation>
 S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t joint, std::size_t limb,
                                                 const Points& points) const noexcept {
-  const bool parent = Traits::jointParent[joint] == static_cast<int>(limb);
-  if (points.size == Traits::limbMarkers[limb] && points.visibleCount() == points.size)
+  const Traits& topology = calibration_.topology;
+  const bool parent = topology.jointParent[joint] == static_cast<int>(limb);
+  if (points.size == topology.limbMarkers[limb] && points.visibleCount() == points.size)
     return parent ? parentWeight_[joint] : childWeight_[joint];
   return estimateWeight(points, parent ? calibration_.jointInParent[joint]
                                        : calibration_.jointInChild[joint]) *
@@ -117,6 +120,7 @@ template <class S, class Topology, class Rotation>
 Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
                                                  Pose& pose) const noexcept {
   constexpr S nan = std::numeric_limits<S>::quiet_NaN();
+  const Traits& topology = calibration_.topology;
   pose.time = frame.time;
   for (auto& joint : pose.joints) {
     joint.position.setConstant(nan);
@@ -128,7 +132,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   std::array<Points, limbCount> points;
   limb_quality.fill(Quality::NotCalculated);
 
-  if (frame.count != Traits::markerCount) {
+  if (frame.count != topology.markerCount) {
     for (auto& limb : pose.limbs) {
       limb.deltaRotation.setConstant(nan);
       limb.worldOrientation.setConstant(nan);
@@ -140,17 +144,17 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     return {StatusCode::InvalidInput, "frame does not carry the marker set's marker count"};
   }
 
-  for (std::size_t l = 0; l < limbCount; ++l)
-    gatherLimbPoints<Topology, S>(l, frame, calibration_.markerTemplate, points[l]);
+  for (std::size_t l = 0; l < topology.limbCount; ++l)
+    gatherLimbPoints<Topology, S>(topology, l, frame, calibration_.markerTemplate, points[l]);
   // A method that fits many limbs at once (SvdRotation) overlaps their iterations.
   if constexpr (requires { Rotation::fitMany(points, references_, fits); }) {
     Rotation::fitMany(points, references_, fits);
   } else if constexpr (requires { Rotation::fitMany(points, fits); }) {
     Rotation::fitMany(points, fits);
   } else {
-    for (std::size_t l = 0; l < limbCount; ++l) Rotation::fit(points[l], fits[l]);
+    for (std::size_t l = 0; l < topology.limbCount; ++l) Rotation::fit(points[l], fits[l]);
   }
-  for (std::size_t l = 0; l < limbCount; ++l) {
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
     usable[l] = acceptFit(l, points[l], fits[l]);
     limb_quality[l] = usable[l]                                     ? Quality::Calculated
                       : fits[l].quality == FitQuality::TooFewPoints ? Quality::NotCalculated
@@ -158,7 +162,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   }
 
   auto joint_in_limb = [&](std::size_t joint, std::size_t limb) -> const Vec3<S>& {
-    return Traits::jointParent[joint] == static_cast<int>(limb) ? calibration_.jointInParent[joint]
+    return topology.jointParent[joint] == static_cast<int>(limb) ? calibration_.jointInParent[joint]
                                                                 : calibration_.jointInChild[joint];
   };
   auto from_fit = [&](const RigidFit<S>& fit, std::size_t joint, std::size_t limb) {
@@ -188,9 +192,9 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       ++n;
     }
     if (n < min_markers) return false;
-    for (std::size_t a = 0; a < jointCount; ++a) {
-      const int parent = Traits::jointParent[a];
-      const int child = Traits::jointChild[a];
+    for (std::size_t a = 0; a < topology.jointCount; ++a) {
+      const int parent = topology.jointParent[a];
+      const int child = topology.jointChild[a];
       if (static_cast<int>(a) == excluded || (parent != static_cast<int>(limb) &&
                                               child != static_cast<int>(limb)))
         continue;
@@ -220,10 +224,10 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   RescuePoints rescue_points;
   RigidFit<S> rescue_fit;
   std::array<S, RescuePoints::capacity> rescue_variance{};
-  for (const int joint_index : Traits::jointOrder) {
-    const auto j = static_cast<std::size_t>(joint_index);
-    const auto p = static_cast<std::size_t>(Traits::jointParent[j]);
-    const auto l = static_cast<std::size_t>(Traits::jointChild[j]);
+  for (std::size_t order = 0; order < topology.jointCount; ++order) {
+    const auto j = static_cast<std::size_t>(topology.jointOrder[order]);
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto l = static_cast<std::size_t>(topology.jointChild[j]);
     Vec3<S> sum = Vec3<S>::Zero();
     S total = S(0);
     int estimates = 0;
@@ -271,7 +275,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     // (a waist from three markers of the upper torso alone, the lower torso occluded).
     if (total * S(options_.maxJointVarianceRatio) < parentWeight_[j] + childWeight_[j]) continue;
     Vec3<S> position = sum / total;
-    const int grand = Traits::proximalJoint[p];
+    const int grand = topology.proximalJoint[p];
     if (options_.keepBoneLengths && grand >= 0 &&
         pose.joints[static_cast<std::size_t>(grand)].quality == Quality::Calculated) {
       const Vec3<S>& from = pose.joints[static_cast<std::size_t>(grand)].position;
@@ -285,19 +289,19 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   }
 
   // Limbs still without a transform: their markers and all their placed joints.
-  for (std::size_t l = 0; l < limbCount; ++l) {
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
     if (usable[l] || !rescue(l, -1, 0, rescue_points, rescue_fit, rescue_variance)) continue;
     fits[l] = rescue_fit;
     usable[l] = true;
     limb_quality[l] = Quality::Calculated;
   }
 
-  for (std::size_t l = 0; l < limbCount; ++l) {
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
     LimbState<S>& limb = pose.limbs[l];
     limb.quality = limb_quality[l];
     limb.length = calibration_.limbLength[l];
     int visible = 0;
-    for (int i = 0; i < Traits::limbMarkers[l]; ++i)
+    for (int i = 0; i < topology.limbMarkers[l]; ++i)
       visible += points[l].visible[static_cast<std::size_t>(i)] ? 1 : 0;
     limb.visibleMarkers = visible;
     if (usable[l]) {

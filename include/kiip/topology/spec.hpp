@@ -19,6 +19,9 @@ struct JointSpec {
   std::string_view name;    ///< snake_case, unique in the topology
   std::string_view parent;  ///< name of the parent limb
   std::string_view child;   ///< name of the child limb
+  /// One rotation axis (a knee, an elbow): calibration then fixes the centre along that
+  /// axis rather than following noise there. Optional; a ball joint by default.
+  bool hinge = false;
 };
 
 }  // namespace kiip

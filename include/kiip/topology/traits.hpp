@@ -48,6 +48,8 @@ struct TopologyTraits {
                 "kiip topology: the joints form a cycle; a limb never reaches the root");
 
   static constexpr bool valid = error == TopologyError::None;
+  /// A compile-time topology; RuntimeTopology has the same members as run-time values.
+  static constexpr bool isRuntime = false;
   static constexpr std::size_t limbCount = T::limbs.size();
   static constexpr std::size_t jointCount = T::joints.size();
 
@@ -96,6 +98,12 @@ struct TopologyTraits {
       [](std::size_t j) { return detail::indexOfName(T::limbs, T::joints[j].parent); });
   static constexpr std::array<int, jointCount> jointChild = perJoint(
       [](std::size_t j) { return detail::indexOfName(T::limbs, T::joints[j].child); });
+  /// Joints marked `hinge`.
+  static constexpr std::array<bool, jointCount> jointHinge = [] {
+    std::array<bool, jointCount> out{};
+    for (std::size_t j = 0; j < jointCount; ++j) out[j] = T::joints[j].hinge;
+    return out;
+  }();
 
   /// The joint whose child is this limb; -1 for the root.
   static constexpr std::array<int, limbCount> proximalJoint = perLimb([](std::size_t l) {
@@ -165,6 +173,19 @@ struct TopologyTraits {
     return out;
   }();
 
+  /// The sizes of the arrays that hold a pose, a calibration or a frame: for a
+  /// compile-time topology, its counts (RuntimeTopology: its capacities).
+  static constexpr std::size_t limbCapacity = limbCount;
+  static constexpr std::size_t jointCapacity = jointCount;
+  static constexpr std::size_t markerCapacity = markerCount;
+  static constexpr int limbMarkerCapacity = maxLimbMarkers;
+  static constexpr int adjacentJointCapacity = maxAdjacentJoints;
+
+  /// Every object of this type describes the same topology.
+  friend constexpr bool operator==(const TopologyTraits&, const TopologyTraits&) noexcept {
+    return true;
+  }
+
   static constexpr std::string_view limbName(std::size_t l) noexcept { return T::limbs[l].name; }
   static constexpr std::string_view jointName(std::size_t j) noexcept { return T::joints[j].name; }
 
@@ -209,6 +230,33 @@ struct TopologyTraits {
     }();
     return {joined.first.data(), joined.second};
   }
+};
+
+namespace detail {
+template <class T>
+struct TraitsOf {
+  using type = TopologyTraits<T>;
+};
+template <class T>
+  requires(T::isRuntime)
+struct TraitsOf<T> {
+  using type = T;
+};
+}  // namespace detail
+
+/// What the pipeline reads a topology through: TopologyTraits<T> (an empty type whose
+/// members are constants) for a compile-time topology, the RuntimeTopology object itself
+/// otherwise. Both have the same member names; code holds one as `const Traits& topology`
+/// and writes `topology.limbMarkers[l]`, `topology.limbCount`, and sizes its arrays with
+/// the capacities (Traits::limbCapacity, ...).
+template <class T>
+using TopologyTraitsOf = typename detail::TraitsOf<T>::type;
+
+/// A type UseTopology<> takes: a compile-time topology description or a RuntimeTopology.
+template <class T>
+concept KiipTopology = TopologyDescription<T> || requires {
+  requires T::isRuntime;
+  T::limbCapacity;
 };
 
 namespace detail {
