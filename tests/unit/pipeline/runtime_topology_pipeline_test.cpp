@@ -89,7 +89,7 @@ BOOST_AUTO_TEST_CASE(full_body_given_at_run_time_runs_end_to_end_without_allocat
 
 BOOST_AUTO_TEST_CASE(a_calibration_of_another_skeleton_is_refused) {
   const Skeleton skeleton = Skeleton::of<kiip::FullBody>();
-  auto kiip = std::make_unique<Pipeline>(skeleton, kiip::MemoryReader<Frame>({}));
+  auto kiip = std::make_unique<Pipeline>(skeleton, kiip::MemoryReader<Frame>(std::vector<Frame>{}));
   const kiip::Calibration<double, Skeleton> jig(Skeleton::of<kiip::ArmJig>());
   const kiip::Status s = kiip->useCalibration(jig);
   BOOST_TEST(s.code() == kiip::StatusCode::InvalidInput);
