@@ -67,6 +67,8 @@ class Kiip {
   static constexpr bool canRetarget = Types::canRetarget;
 
   using Traits = typename Types::Traits;
+  /// Whether the skeleton is given at run time (UseTopology<RuntimeTopology<...>>).
+  static constexpr bool runtimeTopology = Types::runtimeTopology;
   static constexpr std::size_t limbCount = Types::limbCount;
   static constexpr std::size_t jointCount = Types::jointCount;
   static constexpr std::size_t markerCount = Types::markerCount;
@@ -79,15 +81,34 @@ class Kiip {
 
   /// Set-up: the reader is default-constructed in place. The log is always built in place
   /// (use log() to set a FileLog's path before anything is logged).
-  Kiip() : Kiip(std::in_place) {}
+  Kiip()
+    requires(!runtimeTopology)
+      : Kiip(std::in_place) {}
   /// Set-up: takes a reader by value (it must be movable).
   explicit Kiip(Reader reader)
-    requires std::move_constructible<Reader>
+    requires std::move_constructible<Reader> && (!runtimeTopology)
       : reader_(std::move(reader)) {}
   /// Set-up: builds the reader in place from `args`, for readers that cannot move (a vendor
   /// SDK holding a pointer to them).
   template <class... Args>
+    requires(!runtimeTopology)
   explicit Kiip(std::in_place_t, Args&&... args) : reader_(std::forward<Args>(args)...) {}
+  /// Set-up, with a RuntimeTopology: the skeleton (RuntimeTopology::make or a marker-set
+  /// file's) and the reader, by value or built in place from `args`.
+  Kiip(const Traits& topology, Reader reader)
+    requires std::move_constructible<Reader> && runtimeTopology
+      : reader_(std::move(reader)) {
+    machine_.setTopology(topology);
+  }
+  template <class... Args>
+    requires runtimeTopology
+  explicit Kiip(const Traits& topology, std::in_place_t, Args&&... args)
+      : reader_(std::forward<Args>(args)...) {
+    machine_.setTopology(topology);
+  }
+  /// The limbs and joints solved (for a compile-time topology, an empty object whose
+  /// members are TopologyTraits' constants).
+  [[nodiscard]] const Traits& topology() const noexcept { return machine_.topology(); }
   /// Options for the next calibration and solver (set-up; call before processGymMotion()).
   void setCalibrationOptions(const CalibrationOptions& options) {
     machine_.setCalibrationOptions(options);
@@ -142,7 +163,7 @@ class Kiip {
   /// Uses a calibration saved earlier instead of a gym motion; processing starts at once.
   Status useCalibration(const CalibrationType& calibration) {
     if (const Status character = character_.prepare(); !character) return character;
-    machine_.useCalibration(calibration);
+    if (const Status used = machine_.useCalibration(calibration); !used) return used;
     log_.write(LogLevel::Info, "kiip: using a saved calibration");
     return Status::ok();
   }

@@ -16,7 +16,7 @@ namespace kiip {
 /// Slots for the largest limb's markers: every rigid fit of markers alone uses these. (A
 /// fit that adds neighbouring joints uses the solver's larger RescuePoints.)
 template <class Topology>
-inline constexpr int limbPointCapacity = TopologyTraits<Topology>::maxLimbMarkers;
+inline constexpr int limbPointCapacity = TopologyTraitsOf<Topology>::limbMarkerCapacity;
 
 template <class S, class Topology>
 using LimbPointsOf = LimbPoints<S, limbPointCapacity<Topology>>;
@@ -25,11 +25,11 @@ using LimbPointsOf = LimbPoints<S, limbPointCapacity<Topology>>;
 /// observed from `frame`, visible where the frame's marker is visible. Converts scalars, so
 /// that calibration can fit float frames in double. Never allocates.
 template <class Topology, class S, class FrameScalar, std::size_t Capacity, class Templates>
-void gatherLimbPoints(std::size_t limb, const MarkerFrame<FrameScalar, Capacity>& frame,
-                      const Templates& templates, LimbPointsOf<S, Topology>& points) noexcept {
-  using T = TopologyTraits<Topology>;
-  const int first = T::markerOffset[limb];
-  const int count = T::limbMarkers[limb];
+void gatherLimbPoints(const TopologyTraitsOf<Topology>& topology, std::size_t limb,
+                      const MarkerFrame<FrameScalar, Capacity>& frame, const Templates& templates,
+                      LimbPointsOf<S, Topology>& points) noexcept {
+  const int first = topology.markerOffset[limb];
+  const int count = topology.limbMarkers[limb];
   points.size = count;
   for (int i = 0; i < count; ++i) {
     const auto m = static_cast<std::size_t>(first + i);

@@ -21,7 +21,7 @@ namespace kiip::detail {
 
 template <class Topology, class S>
 struct DefaultReaderFor {
-  using type = NullReader<MarkerFrame<S, TopologyTraits<Topology>::markerCount>>;
+  using type = NullReader<MarkerFrame<S, TopologyTraitsOf<Topology>::markerCapacity>>;
 };
 template <class S>
 struct DefaultReaderFor<FullBody, S> {

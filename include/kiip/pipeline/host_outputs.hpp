@@ -34,10 +34,10 @@ void putMatrix(const Mat3<S>& m, float (&out)[9]) noexcept {
 template <class S, class Topology, class Convention>
 class HostOutputs {
  public:
-  using Traits = TopologyTraits<Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
-  static constexpr std::size_t jointCount = Traits::jointCount;
-  static constexpr std::size_t markerCount = Traits::markerCount;
+  using Traits = TopologyTraitsOf<Topology>;
+  static constexpr std::size_t limbCount = Traits::limbCapacity;
+  static constexpr std::size_t jointCount = Traits::jointCapacity;
+  static constexpr std::size_t markerCount = Traits::markerCapacity;
   using Frame = MarkerFrame<S, markerCount>;
   using Limbs = std::array<LimbState<S>, limbCount>;
   using Joints = std::array<JointState<S>, jointCount>;

@@ -24,6 +24,7 @@
 #include "kiip/retarget/actor_rig.hpp"
 #include "kiip/rotation/rotation.hpp"
 #include "kiip/topology/presets.hpp"
+#include "kiip/topology/runtime.hpp"
 #include "kiip/topology/traits.hpp"
 #include "kiip/topology/validate.hpp"
 
@@ -47,13 +48,18 @@ struct ResolvedPolicies {
   static constexpr bool canRetarget = retarget::isRetargetable<Topology>();
 
   static_assert(kiip::Scalar<Scalar>, "kiip: UseScalar<> takes float or double");
-  static_assert(TopologyDescription<Topology>,
-                "kiip: UseTopology<> needs a type with `static constexpr std::array limbs` of "
-                "kiip::LimbSpec and `joints` of kiip::JointSpec");
-  using Traits = TopologyTraits<Topology>;
-  static constexpr std::size_t limbCount = Traits::limbCount;
-  static constexpr std::size_t jointCount = Traits::jointCount;
-  static constexpr std::size_t markerCount = Traits::markerCount;
+  static_assert(KiipTopology<Topology>,
+                "kiip: UseTopology<> needs a RuntimeTopology<> or a type with `static constexpr "
+                "std::array limbs` of kiip::LimbSpec and `joints` of kiip::JointSpec");
+  using Traits = TopologyTraitsOf<Topology>;
+  /// Whether the skeleton is given at run time (UseTopology<RuntimeTopology<...>>).
+  static constexpr bool runtimeTopology = Traits::isRuntime;
+  /// The sizes of the getters' arrays: the topology's counts, or a RuntimeTopology's
+  /// capacities (then topology().limbCount, jointCount and markerCount say how many of
+  /// their entries are in use; the rest stay NotCalculated).
+  static constexpr std::size_t limbCount = Traits::limbCapacity;
+  static constexpr std::size_t jointCount = Traits::jointCapacity;
+  static constexpr std::size_t markerCount = Traits::markerCapacity;
   using Frame = MarkerFrame<Scalar, markerCount>;
   /// The reader given, or the default one; where that is only declared (the synthetic actor
   /// without its header), a stand-in, so that the one error is checkReaderDefined's.

@@ -41,6 +41,7 @@ class TaskMachine {
   using Frame = typename Types::Frame;
   using CalibrationType = typename Types::CalibrationType;
   using Report = typename Types::Report;
+  using Traits = typename Types::Traits;
   static constexpr std::size_t markerCount = Types::markerCount;
   static constexpr std::size_t jointCount = Types::jointCount;
   static constexpr std::size_t gymCapacity = Types::gymCapacity;
@@ -54,6 +55,17 @@ class TaskMachine {
   };
 
   TaskMachine() { status_.write(Status::ok()); }
+
+  /// Set-up, with a RuntimeTopology: the skeleton every calibration and solve uses.
+  void setTopology(const Traits& topology) noexcept {
+    topology_ = topology;
+    calibration_ = CalibrationType(topology_);
+    pending_calibration_ = calibration_;
+    status_.write(topology_.limbCount == 0
+                      ? Status(StatusCode::InvalidInput, "kiip: the run-time topology has no limbs")
+                      : Status::ok());
+  }
+  [[nodiscard]] const Traits& topology() const noexcept { return topology_; }
 
   // --- host thread ---------------------------------------------------------------------
 
@@ -92,9 +104,13 @@ class TaskMachine {
   }
 
   /// Hands a saved calibration to the stepping thread (posts kUseCalibration).
-  void useCalibration(const CalibrationType& calibration) {
+  Status useCalibration(const CalibrationType& calibration) {
+    if (!(calibration.topology == topology_))
+      return {StatusCode::InvalidInput,
+              "useCalibration: the calibration is for another topology than the pipeline's"};
     pending_calibration_ = calibration;
     request(kUseCalibration);
+    return Status::ok();
   }
 
   /// Whether the character may still change: no calibration has started or finished.
@@ -153,16 +169,16 @@ class TaskMachine {
       case ReadResult::Frame: break;
     }
     frames_read_.fetch_add(1, std::memory_order_relaxed);
-    if (frame_.count != markerCount) {
+    if (frame_.count != topology_.markerCount) {
       frames_rejected_.fetch_add(1, std::memory_order_relaxed);
       log.post(LogLevel::Warning, "kiip: frame at %.3f s rejected: %u markers, expected %u",
-               frame_.time, frame_.count, markerCount);
+               frame_.time, frame_.count, topology_.markerCount);
       return true;
     }
     outputs.publishMarkers(frame_);
     switch (task()) {
       case Task::FindBasePose:
-        if (isBasePose(frame_)) {
+        if (isBasePose(frame_, topology_.markerCount)) {
           base_pose_ = frame_;
           has_base_pose_.store(true, std::memory_order_release);
           setTask(Task::None);
@@ -239,7 +255,7 @@ class TaskMachine {
       }
 #endif
     }
-    for (std::size_t j = 0; j < jointCount; ++j) {
+    for (std::size_t j = 0; j < topology_.jointCount; ++j) {
       char warning[192];
       if (describeWarning(report_, j, warning, sizeof warning) > 0)
         log.postText(LogLevel::Warning, warning);
@@ -283,6 +299,7 @@ class TaskMachine {
   std::size_t captured_ = 0;
   double sample_period_ = 0.0;
   double next_sample_time_ = 0.0;
+  [[no_unique_address]] Traits topology_{};
   CalibrationType calibration_{};
   CalibrationType pending_calibration_{};
   Report report_{};

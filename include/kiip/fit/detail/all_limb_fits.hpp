@@ -16,24 +16,27 @@ namespace kiip::detail {
 
 /// Fits every limb of `Topology` to a frame, all at once where the rotation method can
 /// (Rotation::fitMany, with the templates prepared once per set of templates), else one
-/// after another.
+/// after another. A RuntimeTopology's unused limb slots have no points (their fits are
+/// TooFewPoints).
 template <class Rotation, class S, class Topology>
 class AllLimbFits {
  public:
-  using Traits = TopologyTraits<Topology>;
+  using Traits = TopologyTraitsOf<Topology>;
   using Points = LimbPointsOf<S, Topology>;
-  using Fits = std::array<RigidFit<S>, Traits::limbCount>;
+  using Fits = std::array<RigidFit<S>, Traits::limbCapacity>;
+
+  explicit AllLimbFits(const Traits& topology = {}) noexcept : topology_(topology) {}
 
   /// Call whenever the templates change (set-up, not the frame path).
   template <class Templates>
   void setTemplates(const Templates& templates) noexcept {
     if constexpr (hasRotationReference<Rotation, S, limbPointCapacity<Topology>>) {
-      for (std::size_t l = 0; l < Traits::limbCount; ++l) {
+      for (std::size_t l = 0; l < topology_.limbCount; ++l) {
         Points& p = points_[l];
-        p.size = Traits::limbMarkers[l];
+        p.size = topology_.limbMarkers[l];
         for (int i = 0; i < p.size; ++i)
           p.reference[static_cast<std::size_t>(i)] =
-              templates[static_cast<std::size_t>(Traits::markerOffset[l] + i)].template cast<S>();
+              templates[static_cast<std::size_t>(topology_.markerOffset[l] + i)].template cast<S>();
         references_[l] = Rotation::reference(p);
       }
     }
@@ -43,19 +46,20 @@ class AllLimbFits {
   template <class FrameScalar, std::size_t Capacity, class Templates>
   void fit(const MarkerFrame<FrameScalar, Capacity>& frame, const Templates& templates,
            Fits& fits) noexcept {
-    for (std::size_t l = 0; l < Traits::limbCount; ++l)
-      gatherLimbPoints<Topology, S>(l, frame, templates, points_[l]);
+    for (std::size_t l = 0; l < topology_.limbCount; ++l)
+      gatherLimbPoints<Topology, S>(topology_, l, frame, templates, points_[l]);
     fitLimbs<Rotation>(points_, references_, fits);
   }
 
   /// The points of the last fit, by limb.
-  [[nodiscard]] const std::array<Points, Traits::limbCount>& points() const noexcept {
+  [[nodiscard]] const std::array<Points, Traits::limbCapacity>& points() const noexcept {
     return points_;
   }
 
  private:
-  std::array<Points, Traits::limbCount> points_{};
-  RotationReferences<Rotation, S, limbPointCapacity<Topology>, Traits::limbCount> references_{};
+  [[no_unique_address]] Traits topology_;
+  std::array<Points, Traits::limbCapacity> points_{};
+  RotationReferences<Rotation, S, limbPointCapacity<Topology>, Traits::limbCapacity> references_{};
 };
 
 }  // namespace kiip::detail
