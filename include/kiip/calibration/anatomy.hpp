@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Anatomical frames and lengths from the calibrated joint centres (DESIGN.md §3.3-3.4):
-// x along each bone from its proximal to its distal joint, lengths between joint centres.
+// Anatomical frames and lengths from the calibrated joint centres (docs/mathematics.md, "Templates,
+// offsets, lengths"): x along each bone from its proximal to its distal joint, lengths between
+// joint centres.
 #pragma once
 
 #include <cmath>

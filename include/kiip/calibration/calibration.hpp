@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Calibration: everything the per-frame solve needs, found once from the base pose and the
-// gym motion (DESIGN.md §3.2-3.3). A plain value type: copyable, comparable, saved to file.
+// gym motion (docs/mathematics.md, "Calibration"). A plain value type: copyable, comparable, saved
+// to file.
 #pragma once
 
 #include <array>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The functional joint-centre method (DESIGN.md §3.2, SCoRE): the 6x6 normal equations of
-// R_a c_a + d_a = R_b c_b + d_b accumulated over the gym frames in constant memory, solved
-// with a pseudo-inverse truncated relative to a prior, so a hinge gets the point on its axis
+// The functional joint-centre method (docs/mathematics.md, "Joint centres"; SCoRE): the 6x6 normal
+// equations of R_a c_a + d_a = R_b c_b + d_b accumulated over the gym frames in constant memory,
+// solved with a pseudo-inverse truncated relative to a prior, so a hinge gets the point on its axis
 // nearest the prior.
 #pragma once
 

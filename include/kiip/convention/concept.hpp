@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// What a coordinate convention is (DESIGN.md §3.6): the host's axes, matrix layout and units,
+// What a coordinate convention is (docs/conventions.md): the host's axes, matrix layout and units,
 // as a concept that the pipeline checks once, with a static_assert naming the missing member.
 // Conversion itself lives in convert.hpp and happens only at the API boundary.
 #pragma once

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The z-up, row-vector convention ("C4 style", DESIGN.md §3.6): right-handed, z up, hosts
+// The z-up, row-vector convention ("C4 style", docs/conventions.md): right-handed, z up, hosts
 // that compute p' = p * M, in metres. Matrices crossing the boundary are rotated and
 // transposed.
 #pragma once

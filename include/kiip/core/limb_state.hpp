@@ -8,7 +8,8 @@
 namespace kiip {
 
 /// A limb in one frame.
-/// - deltaRotation: R_l, the rotation from the base pose to now (DESIGN.md §3.1).
+/// - deltaRotation: R_l, the rotation from the base pose to now (docs/mathematics.md, "Limb
+/// rotation").
 /// - worldOrientation: R_l B_l, the anatomical frame (x along the bone) in the world.
 /// - translation: d_l, so that a marker's world position is R_l t_p + d_l.
 /// Values are meaningful only when quality == Calculated.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Eigen aliases used everywhere in Kiip. Internal frame: right-handed, y-up, column
-// vectors, metres (DESIGN.md §3.6); conventions convert only at the API boundary.
+// vectors, metres (docs/conventions.md); conventions convert only at the API boundary.
 #pragma once
 
 #include <Eigen/Core>

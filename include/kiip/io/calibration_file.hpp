@@ -66,18 +66,6 @@ inline bool parseCalibrationNumber(std::string_view token, double& value) noexce
   return std::isfinite(value);
 }
 
-/// Blank-separated tokens of a line (after its comment was cut off).
-inline void splitBlanks(std::string_view line, std::vector<std::string_view>& tokens) {
-  tokens.clear();
-  std::size_t at = 0;
-  while (at < line.size()) {
-    while (at < line.size() && isBlank(line[at])) ++at;
-    const std::size_t start = at;
-    while (at < line.size() && !isBlank(line[at])) ++at;
-    if (at > start) tokens.push_back(line.substr(start, at - start));
-  }
-}
-
 template <class S>
 constexpr std::string_view scalarName() noexcept {
   return std::is_same_v<S, float> ? "float" : "double";

@@ -58,7 +58,7 @@ class FileReader {
     } else if (ext == "trc") {
       trajectories = readTrc(path);
     } else {
-      fail(("file reader: '" + path + "' is neither .c3d nor .trc").c_str());
+      fail("file reader: '" + path + "' is neither .c3d nor .trc");
     }
     if (up) axes = AxisMapping{*up};
     std::vector<int> columns = mapMarkers(marker_set, trajectories.labels);

@@ -114,9 +114,8 @@ struct FileCoordinates {
 inline FileCoordinates fileCoordinates(const MarkerTrajectories& trajectories, AxisMapping axes) {
   const double metres = trajectories.metresPerUnit();
   if (!(metres > 0.0))
-    fail(("the file's units '" + trajectories.units +
-          "' are not known to Kiip (expected mm, cm or m)")
-             .c_str());
+    fail("the file's units '" + trajectories.units +
+         "' are not known to Kiip (expected mm, cm or m)");
   return {axes, metres};
 }
 
@@ -161,14 +160,12 @@ std::vector<MarkerFrame<S, M>> markerFrames(const MarkerTrajectories& trajectori
   if (!(trajectories.rate > 0.0) || !std::isfinite(trajectories.rate))
     fail("markerFrames: the file's frame rate must be positive");
   if (columns.size() != M)
-    fail(("markerFrames: " + std::to_string(columns.size()) + " columns for " +
-          std::to_string(M) + " marker slots")
-             .c_str());
+    fail("markerFrames: " + std::to_string(columns.size()) + " columns for " +
+         std::to_string(M) + " marker slots");
   for (int c : columns)
     if (c >= static_cast<int>(trajectories.markerCount()))
-      fail(("markerFrames: column " + std::to_string(c) + " of a file with " +
-            std::to_string(trajectories.markerCount()) + " markers")
-             .c_str());
+      fail("markerFrames: column " + std::to_string(c) + " of a file with " +
+           std::to_string(trajectories.markerCount()) + " markers");
   std::vector<MarkerFrame<S, M>> frames(trajectories.frameCount());
   for (std::size_t f = 0; f < frames.size(); ++f)
     markerFrame(trajectories, f, columns, coords, frames[f]);
@@ -186,9 +183,8 @@ MarkerTrajectories trajectoriesFromFrames(std::span<const MarkerFrame<S, M>> fra
                                           const std::vector<std::string>& labels,
                                           const FileCoordinates& coords, double rate) {
   if (labels.size() != M)
-    fail(("trajectoriesFromFrames: " + std::to_string(labels.size()) + " labels for " +
-          std::to_string(M) + " marker slots")
-             .c_str());
+    fail("trajectoriesFromFrames: " + std::to_string(labels.size()) + " labels for " +
+         std::to_string(M) + " marker slots");
   if (!(rate > 0.0) || !std::isfinite(rate))
     fail("trajectoriesFromFrames: the rate must be positive");
   MarkerTrajectories t;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The reader policy (DESIGN.md §4): where frames come from. A reader is polled without
+// The reader policy (docs/readers.md): where frames come from. A reader is polled without
 // blocking and answers with a new frame, no data yet, end of stream, or an error.
 #pragma once
 

@@ -302,16 +302,14 @@ inline std::string encodeTrc(const MarkerTrajectories& trajectories,
   using detail::appendNumber;
   const MarkerTrajectories& t = trajectories;
   if (!(t.rate > 0.0) || !std::isfinite(t.rate))
-    fail(("encodeTrc: the rate must be positive and finite, not " + std::to_string(t.rate))
-             .c_str());
+    fail("encodeTrc: the rate must be positive and finite, not " + std::to_string(t.rate));
   if (detail::canonicalTrcUnit(t.units) != t.units)
-    fail(("encodeTrc: units must be mm, cm or m, not " + detail::quoted(t.units)).c_str());
+    fail("encodeTrc: units must be mm, cm or m, not " + detail::quoted(t.units));
   for (const std::string& label : t.labels)
     if (label.empty() || detail::trim(label) != label ||
         label.find_first_of("\t\r\n") != std::string::npos)
-      fail(("encodeTrc: the label " + detail::quoted(label) +
-            " would not read back (empty, blanks at an end, or a tab or line break)")
-               .c_str());
+      fail("encodeTrc: the label " + detail::quoted(label) +
+           " would not read back (empty, blanks at an end, or a tab or line break)");
   const std::size_t markers = t.markerCount();
   const std::size_t frames = t.frameCount();
   const std::int64_t frame_count = static_cast<std::int64_t>(frames);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The log-policy concept (DESIGN.md §4 "log"): what a pipeline calls on its Log member,
-// with a static_assert per member so a wrong user policy gets a readable error.
+// The log-policy concept (docs/logging.md, "Your own policy or sink"): what a pipeline calls on its
+// Log member, with a static_assert per member so a wrong user policy gets a readable error.
 #pragma once
 
 #include <concepts>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The log policies a pipeline chooses from (DESIGN.md §4): FileLog (default, kiip.log),
+// The log policies a pipeline chooses from (docs/logging.md): FileLog (default, kiip.log),
 // StreamLog (any std::ostream) and NullLog (compiles away), plus the KIIP_POST_* /
 // KIIP_WRITE_* macros with the compile-time floor. Umbrella header for kiip/log/.
 #pragma once

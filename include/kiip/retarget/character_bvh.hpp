@@ -49,10 +49,9 @@ inline Character characterFromBvh(const io::BvhFile& file,
   if (file.joints.empty()) fail("characterFromBvh: the BVH file has no joints");
   const int frame = options.restFrame;
   if (frame < -1 || (frame >= 0 && static_cast<std::size_t>(frame) >= file.frames))
-    fail(("characterFromBvh: rest frame " + std::to_string(frame) + " does not exist: the file has " +
-          std::to_string(file.frames) + " frames, so use -1 (the hierarchy's offsets)" +
-          (file.frames > 0 ? " or 0 to " + std::to_string(file.frames - 1) : std::string()))
-             .c_str());
+    fail("characterFromBvh: rest frame " + std::to_string(frame) + " does not exist: the file has " +
+         std::to_string(file.frames) + " frames, so use -1 (the hierarchy's offsets)" +
+         (file.frames > 0 ? " or 0 to " + std::to_string(file.frames - 1) : std::string()));
   const std::size_t channels = file.channelCount();
   if (frame >= 0 && file.values.size() != file.frames * channels)
     fail("characterFromBvh: the motion table is not frames * channelCount() values");

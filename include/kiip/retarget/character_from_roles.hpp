@@ -54,9 +54,8 @@ inline CharacterFromRoles characterFromRoles(std::span<const RoleTransform> join
     const RoleTransform& given = joints[source];
     if (!(given.rotation.transpose() * given.rotation).isIdentity(1e-4) ||
         given.rotation.determinant() < 0.0 || !given.position.allFinite())
-      fail(("addSkeletonJoint: the rest transform of '" + std::string(roleName(given.role)) +
-            "' is not a rotation and a position")
-               .c_str());
+      fail("addSkeletonJoint: the rest transform of '" + std::string(roleName(given.role)) +
+           "' is not a rotation and a position");
     CharacterJoint joint;
     joint.name = std::string(roleName(given.role));
     joint.role = given.role;
@@ -82,7 +81,7 @@ inline CharacterFromRoles characterFromRoles(std::span<const RoleTransform> join
     if (j.role == R::None)
       fail("addSkeletonJoint: every joint needs a role (use a full Character for others)");
     if (!isChainRole(j.role) && count(j.role) > 1)
-      fail(("addSkeletonJoint: role '" + std::string(roleName(j.role)) + "' given twice").c_str());
+      fail("addSkeletonJoint: role '" + std::string(roleName(j.role)) + "' given twice");
   }
   auto addRole = [&](R role, int parent) {
     for (std::size_t i = 0; i < joints.size(); ++i)

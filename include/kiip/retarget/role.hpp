@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Semantic roles of a character's joints (DESIGN.md §3.5): what each joint stands for, so
-// the retargeter knows which actor limb drives it. A role names the bone that starts at the
+// Semantic roles of a character's joints (docs/retargeting.md, "Roles"): what each joint stands
+// for, so the retargeter knows which actor limb drives it. A role names the bone that starts at the
 // joint: ShoulderLeft is the left upper arm, KneeLeft the left shin, AnkleLeft the left foot.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Finds each character joint's semantic role (DESIGN.md §3.5) from its name and its place
-// in the hierarchy, for the common naming schemes (CMU, Mixamo, Blender/Rigify, Unreal,
+// Finds each character joint's semantic role (docs/retargeting.md, "Roles") from its name and its
+// place in the hierarchy, for the common naming schemes (CMU, Mixamo, Blender/Rigify, Unreal,
 // MotionBuilder, Poser/DAZ), and summarises the result for people. Set-up code.
 #pragma once
 
@@ -16,11 +16,11 @@ namespace kiip::retarget {
 ///
 /// Names are read with any namespace (`mixamorig:`) and Rigify layer prefix (`DEF-`,
 /// `ORG-`, `MCH-`) removed, without leading words that name the rig when the whole name
-/// means nothing (`Character1_LeftUpLeg`, `Bip01 L Thigh`), without case, the side taken from a `Left`/`Right` or `L`/`R`
-/// word at the start (LeftArm, LThumb, lhand) or a separated `l`/`r`/`left`/`right`
-/// anywhere (thigh.L, upperarm_l, Bip01 L Thigh); "lowerback" and "lowerneck" stay on the
-/// centre line; DAZ's "Bend" halves (lShldrBend) are the bone, its "Twist" halves roll
-/// joints. Then, structurally:
+/// means nothing (`Character1_LeftUpLeg`, `Bip01 L Thigh`), without case, the side taken from a
+/// `Left`/`Right` or `L`/`R` word at the start (LeftArm, LThumb, lhand) or a separated
+/// `l`/`r`/`left`/`right` anywhere (thigh.L, upperarm_l, Bip01 L Thigh); "lowerback" and
+/// "lowerneck" stay on the centre line; DAZ's "Bend" halves (lShldrBend) are the bone, its "Twist"
+/// halves roll joints. Then, structurally:
 /// - legs and arms per side: the thigh, shin, foot and toe, and the clavicle, upper arm,
 ///   forearm and hand, each the candidate closest to the root that lies under the bone
 ///   before it; a joint named "hip" is a thigh only when no upleg/thigh name is present;
@@ -30,7 +30,8 @@ namespace kiip::retarget {
 ///   Rigify's upper_arm.L.001) only when they lie under the bone they roll with and not
 ///   under the next one;
 /// - hips: the lowest common ancestor of the two thighs (widened to include the chest when
-///   the chest is not below it; else a joint named hips or pelvis, else the root); chest: the lowest common ancestor of the two arms' first joints;
+///   the chest is not below it; else a joint named hips or pelvis, else the root); chest: the
+/// lowest common ancestor of the two arms' first joints;
 ///   spine: every joint strictly between hips and chest; head: a joint named head under the
 ///   chest (else the end of the centre-line chain above it); neck: every joint strictly
 ///   between chest and head.

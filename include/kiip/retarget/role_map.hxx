@@ -121,18 +121,16 @@ inline std::string formatRoleMap(const Character& character) {
           !io::detail::isBlank(name.back()) && name.find_first_of("\r\n") == std::string::npos &&
           detail::withoutRoleMapComment(name).size() == name.size();
       if (!representable)
-        fail(("formatRoleMap: the name of joint " + io::detail::quoted(name) + " (role '" +
-              std::string(roleName(role)) +
-              "') cannot be written in a role mapping file: it is empty, starts or ends with a "
-              "blank, holds a line break, or has a '#' at its start or after a blank")
-                 .c_str());
+        fail("formatRoleMap: the name of joint " + io::detail::quoted(name) + " (role '" +
+             std::string(roleName(role)) +
+             "') cannot be written in a role mapping file: it is empty, starts or ends with a "
+             "blank, holds a line break, or has a '#' at its start or after a blank");
       int same = 0;
       for (const CharacterJoint& other : character.joints) same += other.name == name ? 1 : 0;
       if (same > 1)
-        fail(("formatRoleMap: " + std::to_string(same) + " joints are named '" + name +
-              "', so a role mapping file cannot say which one has role '" +
-              std::string(roleName(role)) + "'")
-                 .c_str());
+        fail("formatRoleMap: " + std::to_string(same) + " joints are named '" + name +
+             "', so a role mapping file cannot say which one has role '" +
+             std::string(roleName(role)) + "'");
       out += roleName(role);
       out += ": ";
       out += name;

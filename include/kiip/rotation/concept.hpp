@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The rotation-policy interface (DESIGN.md §3.1): given a limb's template points and the
-// same points observed this frame, find R, d with observed ≈ R * reference + d.
+// The rotation-policy interface (docs/mathematics.md, "Limb rotation"): given a limb's template
+// points and the same points observed this frame, find R, d with observed ≈ R * reference + d.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SvdRotation: the least-squares rigid fit of a limb's visible markers (Kabsch,
-// DESIGN.md §3.1), the default rotation method of the per-frame solve.
+// docs/mathematics.md, "Limb rotation"), the default rotation method of the per-frame solve.
 #pragma once
 
 #include <algorithm>

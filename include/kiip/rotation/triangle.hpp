@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // TriangleRotation: a limb's rigid transform from the orthonormal frame of three of its
-// markers (DESIGN.md §3.1), the cheap alternative to SvdRotation.
+// markers (docs/mathematics.md, "Limb rotation"), the cheap alternative to SvdRotation.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // TripleBuffer<T>: the lock-free latest-value exchange between the solver thread (writer)
-// and the host's getters (reader), DESIGN.md §5. Neither side ever waits, and reading
+// and the host's getters (reader), docs/realtime.md. Neither side ever waits, and reading
 // clears the "new" flag: the original's hasNew…() contract.
 #pragma once
 

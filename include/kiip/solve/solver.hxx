@@ -171,7 +171,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   // estimate's weight can be the fit's own error model (estimateVariance): a fit of two markers and
   // a joint has a short base and a long lever, and a single shared inflation factor let such
   // estimates through. A joint estimate also needs at least two markers of the limb's own
-  // (DESIGN.md §3.1); the limb's own transform, reported last, may come from joints alone.
+  // (docs/mathematics.md, "Limb rotation"); the limb's own transform, reported last, may come from
+  // joints alone.
   std::array<S, jointCount> joint_variance{};
   auto rescue = [&](std::size_t limb, int excluded, int min_markers,
                     RescuePoints& rescue_points, RigidFit<S>& fit,

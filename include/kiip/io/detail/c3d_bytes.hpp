@@ -38,7 +38,7 @@ namespace detail {
   std::string message(file);
   message += ": ";
   message += what;
-  fail(message.c_str());
+  fail(message);
 }
 
 [[nodiscard]] inline std::uint16_t loadU16(const std::uint8_t* p, C3dProcessor proc) noexcept {

@@ -31,7 +31,7 @@ class C3dParameterWriter {
   std::size_t parameter(std::int8_t id, std::string_view name, std::int8_t type, const std::vector<int>& dims,
                         const std::vector<std::uint8_t>& data) {
     const std::size_t rest = 2 + 1 + 1 + dims.size() + data.size() + 1;
-    if (rest > 32767) fail(("kiip: C3D parameter " + std::string(name) + " too large to write").c_str());
+    if (rest > 32767) fail("kiip: C3D parameter " + std::string(name) + " too large to write");
     header(id, name, static_cast<std::int16_t>(rest));
     out.i8(type);
     out.u8(static_cast<std::uint8_t>(dims.size()));

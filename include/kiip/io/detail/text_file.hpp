@@ -15,7 +15,7 @@ namespace kiip::io::detail {
 /// allocates; a file that cannot be opened or read is a kiip::fail naming the path.
 inline std::string readTextFile(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) fail(("cannot open '" + path + "' for reading").c_str());
+  if (file == nullptr) fail("cannot open '" + path + "' for reading");
   std::string text;
   char buffer[1 << 16];
   for (;;) {
@@ -25,7 +25,7 @@ inline std::string readTextFile(const std::string& path) {
   }
   const bool failed = std::ferror(file) != 0;
   std::fclose(file);
-  if (failed) fail(("cannot read '" + path + "'").c_str());
+  if (failed) fail("cannot read '" + path + "'");
   return text;
 }
 
@@ -33,10 +33,10 @@ inline std::string readTextFile(const std::string& path) {
 /// close is a kiip::fail naming the path.
 inline void writeTextFile(const std::string& path, std::string_view text) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) fail(("cannot open '" + path + "' for writing").c_str());
+  if (file == nullptr) fail("cannot open '" + path + "' for writing");
   const bool wrote = std::fwrite(text.data(), 1, text.size(), file) == text.size();
   const bool closed = std::fclose(file) == 0;
-  if (!wrote || !closed) fail(("cannot write '" + path + "'").c_str());
+  if (!wrote || !closed) fail("cannot write '" + path + "'");
 }
 
 /// The last component of a path ("data/walk.trc" -> "walk.trc"), for file headers that

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Small text-parsing pieces shared by the TRC, BVH and marker-set readers and writers:
-// lines with numbers (LF, CRLF or lone CR), trimming, locale-free number parsing and
-// shortest round-trip formatting, and errors that name "file:line".
+// The one lexer of every text format (TRC, BVH, marker sets, role maps, calibration files):
+// lines with numbers (LF, CRLF or lone CR), blank-separated words within a line, tokens
+// across lines (BVH's hierarchy), trimming, locale-free number parsing and shortest
+// round-trip formatting, and errors that name "file:line", built only when they happen.
 #pragma once
 
 #include <charconv>
@@ -11,6 +12,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
 #include "kiip/config.hpp"
@@ -66,6 +68,90 @@ class LineCursor {
   std::string_view text_;
   std::size_t at_ = 0;
   std::size_t number_ = 0;
+};
+
+/// Cuts the first blank-separated word off the front of `rest` into `word`. False, with
+/// `rest` emptied, when only blanks remain. The word splitter of every format.
+inline constexpr bool nextWord(std::string_view& rest, std::string_view& word) noexcept {
+  std::size_t at = 0;
+  while (at < rest.size() && isBlank(rest[at])) ++at;
+  if (at == rest.size()) {
+    rest = {};
+    return false;
+  }
+  std::size_t stop = at;
+  while (stop < rest.size() && !isBlank(rest[stop])) ++stop;
+  word = rest.substr(at, stop - at);
+  rest.remove_prefix(stop);
+  return true;
+}
+
+/// The blank-separated words of a line, into `words` (cleared first).
+inline void splitBlanks(std::string_view line, std::vector<std::string_view>& words) {
+  words.clear();
+  std::string_view word;
+  while (nextWord(line, word)) words.push_back(word);
+}
+
+/// Tokens across lines, each with the number of its line: the LineCursor's lines cut into
+/// blank-separated words, with '{' and '}' tokens of their own even when glued to others
+/// ("}}", "Hips{"). BVH's hierarchy reads through it; the line-based formats use LineCursor
+/// and nextWord directly, so every format counts lines the same way.
+class TokenCursor {
+ public:
+  explicit TokenCursor(std::string_view text) noexcept
+      : lines_(text),
+        ends_with_break_(!text.empty() && (text.back() == '\n' || text.back() == '\r')) {}
+
+  /// The next token; false at the end of the text. `tokenLine()` is then its line.
+  bool next(std::string_view& token) noexcept {
+    for (;;) {
+      while (!rest_.empty() && isBlank(rest_.front())) rest_.remove_prefix(1);
+      if (!rest_.empty()) break;
+      if (!lines_.next(rest_)) {
+        exhausted_ = true;
+        return false;
+      }
+    }
+    std::size_t stop = 1;
+    if (rest_.front() != '{' && rest_.front() != '}')
+      while (stop < rest_.size() && !isBlank(rest_[stop]) && rest_[stop] != '{' &&
+             rest_[stop] != '}')
+        ++stop;
+    token = rest_.substr(0, stop);
+    rest_.remove_prefix(stop);
+    token_line_ = lines_.number();
+    return true;
+  }
+  /// What is left of the current line, trimmed; the line counts as read.
+  std::string_view restOfLine() noexcept {
+    const std::string_view rest = trim(rest_);
+    rest_ = {};
+    return rest;
+  }
+  /// The next line not started yet, whole (after restOfLine(), the line after it); false at
+  /// the end of the text. `line()` is then its number.
+  bool nextLine(std::string_view& line) noexcept {
+    rest_ = {};
+    if (lines_.next(line)) return true;
+    exhausted_ = true;
+    return false;
+  }
+  [[nodiscard]] std::size_t tokenLine() const noexcept { return token_line_; }
+  /// The line being read; at the end of the text, the line after the last line break.
+  [[nodiscard]] std::size_t line() const noexcept {
+    const std::size_t n = lines_.number() + (exhausted_ && ends_with_break_ ? 1 : 0);
+    return n > 0 ? n : 1;
+  }
+  /// Bytes of the lines not started yet; bounds how much data the rest of the text holds.
+  [[nodiscard]] std::size_t remaining() const noexcept { return lines_.remaining(); }
+
+ private:
+  LineCursor lines_;
+  std::string_view rest_;
+  std::size_t token_line_ = 1;
+  bool ends_with_break_;
+  bool exhausted_ = false;
 };
 
 /// Splits at every tab; empty cells are kept (in TRC an empty cell means "missing").
@@ -143,17 +229,48 @@ inline std::string quoted(std::string_view s) {
   return out;
 }
 
-/// Reports an error in the input: "name:line: message" (or "name: message" for line 0).
-[[noreturn]] inline void failAt(std::string_view name, std::size_t line,
-                                std::string_view message) {
+/// Appends the pieces of a message: text (anything a std::string_view is made from) and
+/// integers (in decimal).
+template <class... Parts>
+void appendParts(std::string& out, const Parts&... parts) {
+  auto one = [&out](const auto& part) {
+    using Part = std::remove_cvref_t<decltype(part)>;
+    if constexpr (std::is_integral_v<Part> && !std::is_same_v<Part, char> &&
+                  !std::is_same_v<Part, bool>) {
+      if constexpr (std::is_signed_v<Part>)
+        appendNumber(out, static_cast<std::int64_t>(part));
+      else
+        appendNumber(out, static_cast<std::size_t>(part));
+    } else if constexpr (std::is_same_v<Part, char>) {
+      out += part;
+    } else {
+      out += std::string_view(part);
+    }
+  };
+  (one(parts), ...);
+}
+
+/// Reports an error: kiip::fail with the pieces joined ("joint '", name, "' has ", 3, ...).
+/// The message is built here, so a caller pays for it only when it fails.
+template <class... Parts>
+[[noreturn]] void failWith(const Parts&... parts) {
+  std::string text;
+  appendParts(text, parts...);
+  fail(text);
+}
+
+/// Reports an error in the input: "name:line: message" (or "name: message" for line 0),
+/// the message joined from `parts` as in failWith.
+template <class... Parts>
+[[noreturn]] void failAt(std::string_view name, std::size_t line, const Parts&... parts) {
   std::string text(name);
   if (line > 0) {
     text += ':';
     appendNumber(text, line);
   }
   text += ": ";
-  text += message;
-  fail(text.c_str());
+  appendParts(text, parts...);
+  fail(text);
 }
 
 }  // namespace kiip::io::detail
