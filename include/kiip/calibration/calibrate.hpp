@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Calibration from a base pose and the gym motion: outlier thresholds, generalised
-// Procrustes templates, functional joint centres, anatomy (DESIGN.md §3.2-3.3). O(frames)
-// time, constant extra memory, no allocation: it can run into pre-sized embedded storage.
+// Procrustes templates, functional joint centres, anatomy (docs/mathematics.md, "Calibration").
+// O(frames) time, constant extra memory, no allocation: it can run into pre-sized embedded storage.
 #pragma once
 
 #include <array>
@@ -33,9 +33,10 @@ struct CalibrationOptions {
   /// above outlierFactor × the limb's median and above outlierFloorMm.
   double outlierFactor = 6.0;
   double outlierFloorMm = 1.0;
-  /// Generalised Procrustes passes over the gym motion (DESIGN.md §3.3). More passes barely
-  /// change the solve (measured: 1 mm noise, mean error equal to 1e-4 mm with 0 to 3), since
-  /// the joint centres are fitted to whatever templates are used; one keeps calibration fast.
+  /// Generalised Procrustes passes over the gym motion (docs/mathematics.md, "Templates"). More
+  /// passes barely change the solve (measured: 1 mm noise, mean error equal to 1e-4 mm with 0 to
+  /// 3), since the joint centres are fitted to whatever templates are used; one keeps calibration
+  /// fast.
   int templatePasses = 1;
   /// Fewer usable frames than this and a joint is reported as under-sampled.
   int minFrames = 30;
@@ -45,6 +46,27 @@ struct CalibrationOptions {
   /// all. A template is a mean, so its noise falls as 1 / sqrt(frames): 2,000 frames leave
   /// 2 % of the marker noise. The joint systems always use every gym frame.
   std::size_t templateSamples = 2000;
+
+  /// InvalidInput naming the first option out of range (angles, floors and counts not
+  /// negative, outlierFactor and medianSamples positive, none NaN or infinite), or Ok.
+  /// calibrate() checks it first.
+  [[nodiscard]] Status check() const noexcept {
+    auto angle = [](double v) { return v >= 0.0 && std::isfinite(v); };
+    if (!angle(minAxisMotionDeg) || !angle(weakAxisMotionDeg) || !angle(unmovedDeg))
+      return {StatusCode::InvalidInput,
+              "CalibrationOptions: minAxisMotionDeg, weakAxisMotionDeg and unmovedDeg must be "
+              ">= 0 and finite"};
+    if (!(outlierFactor > 0.0) || !std::isfinite(outlierFactor))
+      return {StatusCode::InvalidInput,
+              "CalibrationOptions: outlierFactor must be positive and finite"};
+    if (!angle(outlierFloorMm))
+      return {StatusCode::InvalidInput, "CalibrationOptions: outlierFloorMm must be >= 0 and finite"};
+    if (templatePasses < 0 || minFrames < 0)
+      return {StatusCode::InvalidInput, "CalibrationOptions: templatePasses and minFrames must be >= 0"};
+    if (medianSamples == 0)
+      return {StatusCode::InvalidInput, "CalibrationOptions: medianSamples must be positive"};
+    return Status::ok();
+  }
 };
 
 /// Calibrates `out` from `base_pose` and the gym frames, filling `report`.
@@ -67,6 +89,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   constexpr std::size_t L = T::limbCount;
   constexpr std::size_t J = T::jointCount;
   char reason[Status::kCapacity];
+  if (const Status bad = options.check(); !bad) return bad;
 
   if (!isBasePose(base_pose)) {
     std::size_t missing = 0;

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdarg>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <string_view>
 
 namespace kiip {
@@ -48,6 +50,24 @@ class Status {
   }
 
   static Status ok() noexcept { return {}; }
+
+  /// A status whose reason is printf-formatted into the status itself (truncated like any
+  /// reason): how a `check() const noexcept` validator names what is wrong without
+  /// allocating. Strings that may be long are best passed as "%.*s" with a bound.
+#if defined(__GNUC__) || defined(__clang__)
+  __attribute__((format(printf, 2, 3)))
+#endif
+  static Status formatted(StatusCode code, const char* format, ...) noexcept {
+    Status out;
+    out.code_ = code;
+    std::va_list args;
+    va_start(args, format);
+    const int n = std::vsnprintf(out.reason_, kCapacity, format, args);
+    va_end(args);
+    out.size_ = static_cast<std::uint8_t>(n < 0 ? 0 : std::min<std::size_t>(static_cast<std::size_t>(n), kCapacity - 1));
+    out.reason_[out.size_] = '\0';
+    return out;
+  }
 
   [[nodiscard]] constexpr bool isOk() const noexcept { return code_ == StatusCode::Ok; }
   constexpr explicit operator bool() const noexcept { return isOk(); }

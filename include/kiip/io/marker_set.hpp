@@ -4,6 +4,7 @@
 // file's marker columns to the topology's marker slots that the solver's frames use.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <string>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/io/detail/text_file.hpp"
 #include "kiip/io/detail/text_parse.hpp"
 #include "kiip/topology/traits.hpp"
@@ -29,6 +31,36 @@ struct MarkerSet {
   std::array<std::vector<std::string>, limbCount> labels;
   /// Where the set came from, for error messages ("markers.txt" or "<memory>").
   std::string source = "<memory>";
+
+  /// The class invariant, for a set built in code rather than parsed: InvalidInput naming
+  /// the first limb with the wrong number of labels, an empty label or a label given twice;
+  /// else Ok. noexcept and allocation-free.
+  [[nodiscard]] Status check() const noexcept {
+    for (std::size_t l = 0; l < limbCount; ++l) {
+      const std::string_view limb = Traits::limbName(l);
+      const auto expected = static_cast<std::size_t>(Traits::limbMarkers[l]);
+      if (labels[l].size() != expected)
+        return Status::formatted(StatusCode::InvalidInput,
+                                 "marker set: limb '%.*s' has %zu labels, the topology %zu",
+                                 static_cast<int>(limb.size()), limb.data(), labels[l].size(),
+                                 expected);
+      for (std::size_t m = 0; m < labels[l].size(); ++m) {
+        const std::string& label = labels[l][m];
+        if (label.empty())
+          return Status::formatted(StatusCode::InvalidInput,
+                                   "marker set: label %zu of limb '%.*s' is empty", m + 1,
+                                   static_cast<int>(limb.size()), limb.data());
+        for (std::size_t k = 0; k <= l; ++k)
+          for (std::size_t n = 0; n < (k == l ? m : labels[k].size()); ++n)
+            if (labels[k][n] == label)
+              return Status::formatted(StatusCode::InvalidInput,
+                                       "marker set: the label '%.*s' is given twice",
+                                       static_cast<int>(std::min<std::size_t>(label.size(), 60)),
+                                       label.data());
+      }
+    }
+    return Status::ok();
+  }
 };
 
 namespace detail {
@@ -197,9 +229,8 @@ std::string encodeMarkerSet(const MarkerSet<Topology>& set) {
     for (const std::string& label : set.labels[l]) {
       if (label.empty() || detail::trim(label) != label ||
           label.find_first_of("\"\r\n") != std::string::npos)
-        fail(("encodeMarkerSet: the label " + detail::quoted(label) +
-              " cannot be written (empty, blanks at an end, a '\"' or a line break)")
-                 .c_str());
+        fail("encodeMarkerSet: the label " + detail::quoted(label) +
+             " cannot be written (empty, blanks at an end, a '\"' or a line break)");
       out += ' ';
       if (detail::isBareLabel(label)) {
         out += label;

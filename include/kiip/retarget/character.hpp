@@ -4,6 +4,7 @@
 // the retargeter reads it once and keeps what the frame path needs.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/retarget/role.hpp"
 
@@ -28,9 +30,10 @@ struct CharacterJoint {
   Vec3d endOffset = Vec3d::Zero();          ///< that end point, in this joint's frame
 };
 
-/// A character. Class invariant (checked by validate()): joints[0] is the only root, every
-/// other joint's parent is an earlier joint, every rotation is a rotation matrix, and each
-/// role other than Spine, Neck and None is carried by one joint at most.
+/// A character. Class invariant (checked by check(), and by validate() which fails on it):
+/// joints[0] is the only root, every other joint's parent is an earlier joint, every
+/// rotation is a rotation matrix, and each role other than Spine, Neck and None is carried
+/// by one joint at most.
 struct Character {
   std::vector<CharacterJoint> joints;
 
@@ -75,30 +78,42 @@ struct Character {
     return out;
   }
 
-  /// kiip::fail with the first broken invariant.
-  void validate() const {
-    if (joints.empty()) fail("character: no joints");
+  /// The first broken invariant as InvalidInput ("character joint 'x': ..."), or Ok.
+  /// noexcept and allocation-free, so builds without exceptions check the same things.
+  [[nodiscard]] Status check() const noexcept {
+    if (joints.empty()) return {StatusCode::InvalidInput, "character: no joints"};
     std::size_t unique_count[skeletonRoleCount + 1] = {};
     for (std::size_t j = 0; j < joints.size(); ++j) {
       const CharacterJoint& joint = joints[j];
-      const std::string who = "character joint '" + joint.name + "'";
+      const int n = static_cast<int>(std::min<std::size_t>(joint.name.size(), 60));
+      auto broken = [&](const char* what) {
+        return Status::formatted(StatusCode::InvalidInput, "character joint '%.*s': %s", n,
+                                 joint.name.data(), what);
+      };
       if (j == 0 ? joint.parent != -1 : (joint.parent < 0 || joint.parent >= static_cast<int>(j)))
-        fail((who + (j == 0 ? ": the first joint must be the root"
-                            : ": its parent must be an earlier joint"))
-                 .c_str());
+        return broken(j == 0 ? "the first joint must be the root"
+                             : "its parent must be an earlier joint");
       if (!joint.offset.allFinite() || !joint.rotation.allFinite() ||
           (joint.hasEnd && !joint.endOffset.allFinite()))
-        fail((who + ": a non-finite rest transform").c_str());
+        return broken("a non-finite rest transform");
       if (!(joint.rotation.transpose() * joint.rotation).isIdentity(1e-6) ||
           joint.rotation.determinant() < 0.0)
-        fail((who + ": its rest rotation is not a rotation matrix").c_str());
+        return broken("its rest rotation is not a rotation matrix");
       const auto r = static_cast<std::size_t>(joint.role);
-      if (r > skeletonRoleCount) fail((who + ": an unknown role").c_str());
-      if (!isChainRole(joint.role) && joint.role != SkeletonRole::None && ++unique_count[r] > 1)
-        fail((who + ": role '" + std::string(roleName(joint.role)) +
-              "' is already given to another joint")
-                 .c_str());
+      if (r > skeletonRoleCount) return broken("an unknown role");
+      if (!isChainRole(joint.role) && joint.role != SkeletonRole::None && ++unique_count[r] > 1) {
+        const std::string_view role = roleName(joint.role);
+        return Status::formatted(StatusCode::InvalidInput,
+                                 "character joint '%.*s': role '%.*s' is already given to "
+                                 "another joint",
+                                 n, joint.name.data(), static_cast<int>(role.size()), role.data());
+      }
     }
+    return Status::ok();
+  }
+  /// kiip::fail with check()'s reason when the character is broken.
+  void validate() const {
+    if (const Status status = check(); !status) fail(status.reason());
   }
 };
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The retargeter (DESIGN.md §3.5): puts the solved actor's motion on a character of other
+// The retargeter (docs/retargeting.md): puts the solved actor's motion on a character of other
 // proportions by copying world limb rotations as deltas from the base pose, aligned once at
 // rest; splits spine and neck chains, shares twist with roll joints, scales the root and
 // plants the feet. Set-up in the constructor; retarget() is the frame path.
@@ -18,6 +18,7 @@
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/config.hpp"
 #include "kiip/core/quality.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/retarget/actor_rig.hpp"
 #include "kiip/retarget/character.hpp"
@@ -54,6 +55,32 @@ struct RetargetOptions {
   /// so the leg length that scales the root.
   double characterRestFloor = std::numeric_limits<double>::quiet_NaN();
   FootPlantingOptions footPlanting;
+
+  /// InvalidInput naming the first option out of range (roll shares in [0, 1], floors
+  /// finite, the rest floor finite or NaN, blend times and contact thresholds >= 0 and
+  /// finite, the straight-leg reach positive), or Ok.
+  [[nodiscard]] Status check() const noexcept {
+    auto share = [](double v) { return v >= 0.0 && v <= 1.0; };
+    auto time = [](double v) { return v >= 0.0 && std::isfinite(v); };
+    if (!share(upperArmRollShare) || !share(forearmRollShare))
+      return {StatusCode::InvalidInput, "RetargetOptions: the roll shares must be in [0, 1]"};
+    if (!std::isfinite(actorFloorHeight) || !std::isfinite(characterFloorHeight) ||
+        std::isinf(characterRestFloor))
+      return {StatusCode::InvalidInput,
+              "RetargetOptions: the floor heights must be finite (characterRestFloor: or NaN)"};
+    const FootPlantingOptions& p = footPlanting;
+    if (!time(p.blendInSeconds) || !time(p.blendOutSeconds) || !(p.straightLegReach > 0.0))
+      return {StatusCode::InvalidInput,
+              "RetargetOptions: footPlanting's blend times must be >= 0 and finite, "
+              "straightLegReach positive"};
+    const FootContactOptions& c = p.contact;
+    if (!std::isfinite(c.enterHeight) || !std::isfinite(c.exitHeight) || !time(c.enterSpeed) ||
+        !time(c.exitSpeed) || !time(c.minContactSeconds) || !time(c.speedSmoothingSeconds))
+      return {StatusCode::InvalidInput,
+              "RetargetOptions: footPlanting.contact's heights must be finite, its speeds and "
+              "times >= 0 and finite"};
+    return Status::ok();
+  }
 };
 
 namespace detail {

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
-// The per-frame actor solve (DESIGN.md §3.4): rigid limb transforms, one joint estimate per
-// adjacent limb weighted by its expected error, then a root-outwards walk that keeps every
-// bone at its calibrated length. A limb with too few markers is fitted with the joints its
-// neighbours place. Declarations; the bodies are in solver.hxx.
+// The per-frame actor solve (docs/mathematics.md, "The per-frame solve"): rigid limb transforms,
+// one joint estimate per adjacent limb weighted by its expected error, then a root-outwards walk
+// that keeps every bone at its calibrated length. A limb with too few markers is fitted with the
+// joints its neighbours place. Declarations; the bodies are in solver.hxx.
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/core/marker.hpp"
@@ -33,8 +34,22 @@ struct SolveOptions {
   /// FullBody's synthetic actors: a waist from the upper torso, the lower torso occluded); a
   /// three-marker upper torso alone (about 29, 5 mm RMS at 1 mm marker noise) does not.
   double maxJointVarianceRatio = 16.0;
-  /// Keep each bone at its calibrated length, walking from the root (DESIGN.md §3.4).
+  /// Keep each bone at its calibrated length, walking from the root (docs/mathematics.md, step 5).
   bool keepBoneLengths = true;
+
+  /// InvalidInput naming the first option out of range (factors and ratios positive, the
+  /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
+  [[nodiscard]] Status check() const noexcept {
+    if (!(outlierFactor > 0.0) || !std::isfinite(outlierFactor))
+      return {StatusCode::InvalidInput, "SolveOptions: outlierFactor must be positive and finite"};
+    if (!(outlierFloorMm >= 0.0) || !std::isfinite(outlierFloorMm))
+      return {StatusCode::InvalidInput, "SolveOptions: outlierFloorMm must be >= 0 and finite"};
+    if (!(maxRescueVarianceRatio > 0.0))
+      return {StatusCode::InvalidInput, "SolveOptions: maxRescueVarianceRatio must be positive"};
+    if (!(maxJointVarianceRatio > 0.0))
+      return {StatusCode::InvalidInput, "SolveOptions: maxJointVarianceRatio must be positive"};
+    return Status::ok();
+  }
 };
 
 /// Solves frames against a calibration. Construct once (set-up); solve() is the frame path.
