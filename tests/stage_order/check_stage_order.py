@@ -33,6 +33,7 @@ STAGE_ORDER = [
     "pipeline",     # Kiip<> (pipeline.hpp and pipeline/)
     "synth",        # the synthetic actor, a reader of its own, above the pipeline
     "umbrella",     # kiip.hpp: everything
+    "testing",      # conformance suites for user policies: above everything they check
 ]
 TOP_FILES = {
     "config.hpp": "config",
