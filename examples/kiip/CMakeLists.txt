@@ -25,3 +25,29 @@ if(KIIP_BUILD_TESTS)
             "${PROJECT_SOURCE_DIR}/tests/js" "${CMAKE_CURRENT_BINARY_DIR}/threejs")
   set_tests_properties(kiip_cli_bvh_threejs PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# `kiip live` (live*.cpp): Boost.Asio/Beast (header-only, Debian libboost-dev) for sockets,
+# HTTP and WebSocket, nlohmann::json (nlohmann-json3-dev) for the clients' JSON. Built only
+# when both are found; without them the tool has no live command. The page (web/) and
+# three.js, copied from npm's package (tests/live/node_modules/three, or KIIP_THREEJS_DIR),
+# land in <build>/share/kiip/web, which kiip live serves; nothing is fetched at run time.
+option(KIIP_BUILD_LIVE "Build `kiip live` when Boost.Beast and nlohmann::json are found" ON)
+find_package(Boost 1.74 QUIET)
+find_package(nlohmann_json 3 QUIET)
+find_package(Threads)
+if(KIIP_BUILD_LIVE AND Boost_FOUND AND nlohmann_json_FOUND)
+  set(KIIP_THREEJS_DIR "${PROJECT_SOURCE_DIR}/tests/live/node_modules/three/build" CACHE PATH
+      "three.js's build folder (three.module.js, three.core.js) for kiip live's page")
+  set(kiip_live_web "${CMAKE_BINARY_DIR}/share/kiip/web")
+  target_sources(kiip_tool PRIVATE live.cpp live_osc.cpp live_server.cpp)
+  target_link_libraries(kiip_tool PRIVATE Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+  target_compile_definitions(kiip_tool PRIVATE KIIP_HAVE_LIVE KIIP_LIVE_WEB_DIR="${kiip_live_web}")
+  add_custom_target(kiip_live_web
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/web -DTHREE=${KIIP_THREEJS_DIR}
+            -DDESTINATION=${kiip_live_web} -P ${CMAKE_CURRENT_SOURCE_DIR}/web/copy_web.cmake
+    COMMENT "kiip live: the page and three.js into ${kiip_live_web}")
+  add_dependencies(kiip_tool kiip_live_web)
+  message(STATUS "kiip live: on (page served from ${kiip_live_web})")
+else()
+  message(STATUS "kiip live: off (needs Boost >= 1.74 headers and nlohmann_json 3)")
+endif()

@@ -13,6 +13,9 @@
 
 #include "cli.hpp"
 #include "demo.hpp"
+#ifdef KIIP_HAVE_LIVE
+#include "live_command.hpp"
+#endif
 
 namespace {
 
@@ -32,6 +35,11 @@ const Command commands[] = {
     {"solve", kiip::cli::runSolve, &kiip::cli::solveHelp,
      "calibrate from a gym range (or load a calibration) and solve every frame"},
     {"demo", kiip::cli::runDemo, nullptr, nullptr},
+#ifdef KIIP_HAVE_LIVE
+    {"live", kiip::cli::runLive, &kiip::cli::liveHelp,
+     "markers in live (a file in real time, or OSC), skeleton and character out\n"
+     "          (Foxglove WebSocket, VMC, a browser view)"},
+#endif
 };
 
 void printUsage(std::FILE* to) {

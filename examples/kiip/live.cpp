@@ -1,0 +1,749 @@
+// SPDX-License-Identifier: MIT
+// `kiip live`: markers in (a file replayed in real time, or OSC over UDP), the pipeline
+// (base pose, gym capture, calibration on its own thread, per-frame solve, optional
+// retargeting) on a solve thread that never waits on the network, and the results out to
+// Foxglove WebSocket clients, a browser page and a VMC receiver (live_server.cpp), with a
+// status line. The solve thread hands frames over through lock-free queues only.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include <kiip/calibration/base_pose.hpp>
+#include <kiip/calibration/calibrate.hpp>
+#include <kiip/calibration/report.hpp>
+#include <kiip/config.hpp>
+#include <kiip/io/calibration_file.hpp>
+#include <kiip/io/frames.hpp>
+#include <kiip/io/marker_set.hpp>
+#include <kiip/io/reader_concept.hpp>
+#include <kiip/retarget/retargeter.hpp>
+#include <kiip/rotation/rotation.hpp>
+#include <kiip/solve/solver.hpp>
+
+#include "character.hpp"
+#include "cli.hpp"
+#include "live.hpp"
+#include "live_command.hpp"
+#include "live_osc.hpp"
+
+#ifndef KIIP_LIVE_WEB_DIR
+#define KIIP_LIVE_WEB_DIR ""
+#endif
+
+namespace kiip::cli {
+
+const char* const liveHelp =
+    "usage: kiip live (TAKE.(c3d|trc) | --osc-in PORT) --markerset FILE\n"
+    "                 [--gym START:END | --load-calibration FILE]\n"
+    "                 [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
+    "                 [--ws [HOST:]PORT] [--vmc HOST[:PORT]] [--loop] [--speed X]\n"
+    "                 [--duration SECONDS] [--up y|z] [--osc-units m|mm]\n"
+    "\n"
+    "Takes labelled markers live, runs the pipeline (base pose, gym capture, calibration,\n"
+    "solve, optional retargeting) and serves the results while it runs: Foxglove WebSocket\n"
+    "(subprotocol foxglove.websocket.v1) and the browser view at http://HOST:PORT/ on the\n"
+    "same port, and the retargeted character over the VMC protocol (OSC/UDP). A status line\n"
+    "on stderr gives the rate, latency, clients and quality each second; a summary goes to\n"
+    "stdout at the end. Nothing in the solve path waits on the network: a client that stops\n"
+    "reading skips frames and is dropped after 2 s; a sender that stops, restarts or sends\n"
+    "garbage is reported and survived with its calibration. Protocols: docs/live.md.\n"
+    "\n"
+    "sources:\n"
+    "  TAKE.(c3d|trc)           replay the file in real time at its frame rate\n"
+    "  --osc-in PORT            receive marker frames over OSC/UDP (docs/live.md: /kiip/labels,\n"
+    "                           /kiip/frame, /kiip/marker)\n"
+    "options:\n"
+    "  --markerset FILE         which labels sit on which limb (as for kiip solve)\n"
+    "  --gym START:END          calibrate from this gym range (seconds of stream time; a file:\n"
+    "                           the same frames kiip solve --gym takes); the base pose is its\n"
+    "                           first frame with every marker visible\n"
+    "  --load-calibration FILE  solve with a saved calibration from the first frame\n"
+    "                           (without either: markers only until the page asks to calibrate)\n"
+    "  --character CHAR.bvh     retarget onto this character (VMC, the page, /character/*)\n"
+    "  --roles FILE             the character's roles from a mapping file\n"
+    "  --no-foot-planting       retarget without foot planting\n"
+    "  --ws [HOST:]PORT         serve Foxglove WebSocket + the page on this port (0: any free)\n"
+    "  --vmc HOST[:PORT]        send the character as VMC bundles (default port 39539)\n"
+    "  --loop                   replay the file again and again (calibration kept)\n"
+    "  --speed X                replay X times real time (default 1)\n"
+    "  --duration SECONDS       stop after this long (default: the end of the file, or never)\n"
+    "  --up y|z                 the input's up axis (file: as kiip solve; OSC: default y)\n"
+    "  --osc-units m|mm         units of OSC coordinates (default m)\n"
+    "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
+    "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
+    "  --help                   this text\n";
+
+namespace live {
+
+const char* phaseName(Phase phase) noexcept {
+  switch (phase) {
+    case Phase::Uncalibrated: return "uncalibrated";
+    case Phase::WaitingForGym: return "waiting for the gym";
+    case Phase::CapturingGym: return "capturing the gym";
+    case Phase::Calibrating: return "calibrating";
+    case Phase::Solving: return "solving";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+std::int64_t nowNs() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+std::atomic<bool>* g_stop = nullptr;
+extern "C" void onSignal(int) {
+  if (g_stop != nullptr) g_stop->store(true);
+}
+
+/// A file replayed in real time: a MarkerReader (poll never blocks) whose frame k is due
+/// `k / (rate * speed)` seconds after the first poll. frame.time runs on across loops.
+class FileReplay {
+ public:
+  FileReplay(const io::MarkerTrajectories& t, std::vector<int> columns, io::FileCoordinates coords,
+             double speed, bool loop)
+      : t_(t), columns_(std::move(columns)), coords_(coords), speed_(speed), loop_(loop) {}
+
+  ReadResult poll(InputFrame& out) noexcept {
+    const std::int64_t now = nowNs();
+    if (start_ns_ == 0) start_ns_ = now;
+    const std::size_t frames = t_.frameCount();
+    if (!loop_ && next_ >= frames) return ReadResult::End;
+    const auto due = start_ns_ + static_cast<std::int64_t>(static_cast<double>(next_) /
+                                                          (t_.rate * speed_) * 1e9);
+    if (now < due) {
+      due_in_ns_ = due - now;
+      return ReadResult::NoData;
+    }
+    const std::size_t index = next_ % frames;
+    io::markerFrame(t_, index, std::span<const int>(columns_), coords_, out.frame);
+    out.frame.time = static_cast<double>(next_) / t_.rate;
+    out.index = static_cast<std::int64_t>(index);
+    out.pass = static_cast<std::int64_t>(next_ / frames);
+    out.inNs = due;
+    ++next_;
+    return ReadResult::Frame;
+  }
+  [[nodiscard]] std::string_view error() const noexcept { return {}; }
+  /// How long until the next frame is due (after a NoData).
+  [[nodiscard]] std::int64_t dueInNs() const noexcept { return due_in_ns_; }
+
+ private:
+  const io::MarkerTrajectories& t_;
+  std::vector<int> columns_;
+  io::FileCoordinates coords_;
+  double speed_ = 1.0;
+  bool loop_ = false;
+  std::int64_t start_ns_ = 0, due_in_ns_ = 0;
+  std::size_t next_ = 0;
+};
+
+/// A calibration with what solves with it, made off the solve thread.
+struct Engine {
+  Calibration<double, Topology> calibration;
+  CalibrationReport<Topology> report;
+  std::optional<ActorSolver<double, Topology, SvdRotation>> solver;
+  std::optional<retarget::Retargeter<double, Topology>> retargeter;
+  retarget::CharacterPose<double> characterPose;
+  std::uint32_t generation = 0;
+};
+
+struct GymPlan {
+  bool indexBased = false;          ///< a file: frame indices [begin, end) of the first pass
+  std::int64_t begin = 0, end = 0;
+  double startTime = 0, endTime = 0;  ///< else: stream time [start, end)
+};
+
+/// The solve thread's state machine: the original's task flow, decoupled from publishing.
+class SolveLoop {
+ public:
+  SolveLoop(Shared& shared, PublishQueue& queue, const retarget::Character* character,
+            const retarget::RetargetOptions& retarget_options, std::size_t gym_capacity)
+      : shared_(shared), queue_(queue), character_(character), retarget_options_(retarget_options) {
+    gym_.reserve(gym_capacity);
+  }
+  ~SolveLoop() {
+    if (calibration_thread_.joinable()) calibration_thread_.join();
+  }
+
+  void useEngine(std::unique_ptr<Engine> engine) {
+    engine_ = std::move(engine);
+    phase_ = Phase::Solving;
+  }
+  void planGym(GymPlan plan) {
+    plan_ = plan;
+    phase_ = Phase::WaitingForGym;
+  }
+
+  /// The frame path: no allocation, lock, system call or wait.
+  void process(const InputFrame& in) noexcept {
+    shared_.framesIn.fetch_add(1, std::memory_order_relaxed);
+    ++sequence_;
+    const std::int64_t read_ns = in.readNs;
+    if (sequence_ == 1) shared_.firstInNs.store(read_ns, std::memory_order_relaxed);
+    shared_.lastInNs.store(read_ns, std::memory_order_relaxed);
+    adoptFinishedCalibration();
+    if (shared_.calibrateRequest.exchange(false, std::memory_order_acq_rel) &&
+        phase_ != Phase::Calibrating && phase_ != Phase::CapturingGym) {
+      plan_ = GymPlan{};
+      plan_.startTime = in.frame.time;
+      plan_.endTime = in.frame.time + shared_.calibrateSeconds.load(std::memory_order_relaxed);
+      resume_phase_ = engine_ ? Phase::Solving : Phase::Uncalibrated;
+      phase_ = Phase::WaitingForGym;
+    }
+    if (phase_ == Phase::WaitingForGym || phase_ == Phase::CapturingGym) capture(in);
+
+    LiveFrame* out = queue_.tryPush();
+    Engine* e = engine_.get();
+    bool solved = false;
+    if (e != nullptr) {
+      const Status status = e->solver->solve(in.frame, pose_);
+      solved = true;
+      if (!status) shared_.framesRejected.fetch_add(1, std::memory_order_relaxed);
+      shared_.framesSolved.fetch_add(1, std::memory_order_relaxed);
+      if (e->retargeter) e->retargeter->retarget(pose_, e->characterPose);
+      const int calculated = pose_.calculatedJoints();
+      shared_.calculatedJoints.store(calculated, std::memory_order_relaxed);
+      double sum = 0;
+      int n = 0;
+      for (const auto& limb : pose_.limbs)
+        if (limb.quality == Quality::Calculated) {
+          sum += double(limb.residual);
+          ++n;
+        }
+      shared_.meanResidualMm.store(n > 0 ? float(sum / n * 1000.0) : 0.f, std::memory_order_relaxed);
+    }
+    shared_.phase.store(static_cast<int>(phase_), std::memory_order_relaxed);
+    if (out == nullptr) {
+      // The publisher is behind by a whole queue: count it, never wait.
+      shared_.framesDropped.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    out->sequence = sequence_;
+    out->sourceFrame = in.index;
+    out->inNs = in.inNs;
+    out->markers = in.frame;
+    out->phase = phase_;
+    out->gymProgress = progress_;
+    out->solved = solved;
+    out->calibration = e != nullptr ? e->generation : 0;
+    if (solved) {
+      out->pose = pose_;
+      for (std::size_t m = 0; m < M; ++m) {
+        const Marker<double>& marker = in.frame.markers[m];
+        const auto& limb = pose_.limbs[static_cast<std::size_t>(Traits::markerLimb[m])];
+        if (!marker.visible()) out->markerResidual[m] = std::numeric_limits<float>::quiet_NaN();
+        else if (limb.quality != Quality::Calculated) out->markerResidual[m] = -1.f;
+        else
+          out->markerResidual[m] = static_cast<float>(
+              (limb.deltaRotation * e->calibration.markerTemplate[m] + limb.translation -
+               marker.position)
+                  .norm());
+      }
+      out->hasCharacter = e->retargeter.has_value();
+      if (out->hasCharacter) {
+        out->character = e->characterPose;
+        out->characterScale = e->retargeter->scale();
+      }
+    } else {
+      for (std::size_t m = 0; m < M; ++m)
+        out->markerResidual[m] =
+            in.frame.markers[m].visible() ? -1.f : std::numeric_limits<float>::quiet_NaN();
+      out->hasCharacter = false;
+    }
+    queue_.push();
+    shared_.framesPublished.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  void finish() {
+    if (calibration_thread_.joinable()) calibration_thread_.join();
+  }
+
+ private:
+  bool inGym(const InputFrame& in) const noexcept {
+    if (plan_.indexBased) return in.pass == 0 && in.index >= plan_.begin && in.index < plan_.end;
+    return in.frame.time >= plan_.startTime && in.frame.time < plan_.endTime;
+  }
+  bool pastGym(const InputFrame& in) const noexcept {
+    if (plan_.indexBased) return in.pass > 0 || in.index >= plan_.end - 1;
+    return in.frame.time >= plan_.endTime;
+  }
+
+  void capture(const InputFrame& in) noexcept {
+    if (inGym(in)) {
+      if (phase_ == Phase::WaitingForGym) {
+        gym_.clear();
+        phase_ = Phase::CapturingGym;
+      }
+      if (gym_.size() < gym_.capacity()) gym_.push_back(in.frame);  // within the reserve
+      const double span = plan_.indexBased ? double(plan_.end - plan_.begin)
+                                           : plan_.endTime - plan_.startTime;
+      const double done = plan_.indexBased ? double(in.index - plan_.begin + 1)
+                                           : in.frame.time - plan_.startTime;
+      progress_ = span > 0 ? float(std::min(1.0, done / span)) : 1.f;
+      shared_.gymProgress.store(progress_, std::memory_order_relaxed);
+    }
+    if (phase_ == Phase::CapturingGym && pastGym(in)) startCalibration();
+  }
+
+  // Set-up work on its own thread: calibration, the solver and the retargeter (which
+  // allocate) are built there; the solve thread adopts the result with one atomic flag.
+  void startCalibration() noexcept {
+    phase_ = Phase::Calibrating;
+    if (calibration_thread_.joinable()) calibration_thread_.join();  // long finished
+    calibration_done_.store(false, std::memory_order_relaxed);
+    const std::uint32_t generation = ++generation_;
+    calibration_thread_ = std::thread([this, generation] {
+      std::unique_ptr<Engine> engine;
+      std::string status;
+      try {
+        const auto base = findBasePose(std::span<const Frame>(gym_));
+        if (!base) {
+          status = "calibration failed: no gym frame has every marker of the set visible (no base pose)";
+        } else {
+          engine = std::make_unique<Engine>();
+          const auto begin = Clock::now();
+          const Status s = calibrate<SvdRotation>(gym_[*base], std::span<const Frame>(gym_),
+                                                  engine->calibration, engine->report);
+          const double ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+          if (!s) {
+            status = "calibration failed: " + std::string(s.reason());
+            engine.reset();
+          } else {
+            engine->report.basePoseFrame = static_cast<int>(*base);
+            engine->generation = generation;
+            engine->solver.emplace(engine->calibration);
+            if (character_ != nullptr) {
+              engine->retargeter.emplace(*character_, engine->calibration, retarget_options_);
+              engine->characterPose = engine->retargeter->makePose();
+            }
+            char line[200];
+            std::snprintf(line, sizeof line,
+                          "calibrated from %zu gym frames (base pose: gym frame %zu) in %.1f ms",
+                          gym_.size(), *base, ms);
+            status = line;
+          }
+        }
+      } catch (const std::exception& e) {
+        status = std::string("calibration failed: ") + e.what();
+        engine.reset();
+      }
+      std::fprintf(stderr, "kiip live: %s\n", status.c_str());
+      shared_.setReport(status, engine ? formatReport(engine->report) : std::string());
+      pending_ = std::move(engine);
+      calibration_done_.store(true, std::memory_order_release);
+    });
+  }
+
+  void adoptFinishedCalibration() noexcept {
+    if (phase_ != Phase::Calibrating || !calibration_done_.load(std::memory_order_acquire)) return;
+    if (pending_) {
+      retired_ = std::move(engine_);  // freed with the next calibration, not here
+      engine_ = std::move(pending_);
+      phase_ = Phase::Solving;
+    } else {
+      phase_ = engine_ ? Phase::Solving : resume_phase_;  // the old calibration is kept
+      if (!engine_) phase_ = Phase::Uncalibrated;
+    }
+    progress_ = 0.f;
+  }
+
+  Shared& shared_;
+  PublishQueue& queue_;
+  const retarget::Character* character_;
+  retarget::RetargetOptions retarget_options_;
+  std::vector<Frame> gym_;
+  GymPlan plan_;
+  Phase phase_ = Phase::Uncalibrated;
+  Phase resume_phase_ = Phase::Uncalibrated;
+  float progress_ = 0.f;
+  std::uint64_t sequence_ = 0;
+  ActorPose<double, Topology> pose_;
+  std::unique_ptr<Engine> engine_, pending_, retired_;
+  std::thread calibration_thread_;
+  std::atomic<bool> calibration_done_{false};
+  std::uint32_t generation_ = 0;
+};
+
+struct GymRange {
+  double start = 0.0, end = 0.0;
+};
+
+// As kiip solve reads --gym (solve.cpp), so that both take the same frames.
+GymRange parseGymRange(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos)
+    throw UsageError("--gym: expected START:END in seconds, found '" + text + "'");
+  GymRange r;
+  r.start = parseNumber("--gym START", std::string_view(text).substr(0, colon));
+  r.end = parseNumber("--gym END", std::string_view(text).substr(colon + 1));
+  if (r.start < 0.0) throw UsageError("--gym: START must not be negative");
+  if (!(r.end > r.start)) throw UsageError("--gym: END must be after START");
+  return r;
+}
+
+/// First frame index whose time (index / rate) is at or after `seconds` (as kiip solve).
+std::size_t firstFrameAt(double seconds, double rate) {
+  const double k = std::ceil(seconds * rate - 1e-9);
+  return k <= 0.0 ? 0 : static_cast<std::size_t>(k);
+}
+
+std::pair<std::string, std::uint16_t> hostPort(const std::string& text, const char* what,
+                                               std::uint16_t default_port, bool port_only_ok) {
+  const std::size_t colon = text.rfind(':');
+  std::string host;
+  std::string port_text;
+  if (colon == std::string::npos) {
+    const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+    if (digits && port_only_ok) port_text = text;
+    else host = text;
+  } else {
+    host = text.substr(0, colon);
+    port_text = text.substr(colon + 1);
+  }
+  std::uint16_t port = default_port;
+  if (!port_text.empty()) {
+    const std::uint64_t p = parseUnsigned(what, port_text);
+    if (p > 65535) throw UsageError(std::string(what) + ": port " + port_text + " is above 65535");
+    port = static_cast<std::uint16_t>(p);
+  }
+  return {host, port};
+}
+
+std::string formatStatus(const Shared& s, double rate, bool osc) {
+  char line[400];
+  const int phase = s.phase.load();
+  std::string sender;
+  if (osc) {
+    const int st = s.senderState.load();
+    sender = st == 0 ? " | osc: waiting for a sender" : st == 1 ? " | osc: streaming" : " | osc: sender SILENT";
+    if (const auto g = s.garbagePackets.load(); g > 0) sender += ", " + std::to_string(g) + " malformed";
+    if (const auto r = s.senderRestarts.load(); r > 0) sender += ", " + std::to_string(r) + " restarts";
+  }
+  std::string quality;
+  if (phase == static_cast<int>(Phase::Solving) || phase == static_cast<int>(Phase::CapturingGym) ||
+      phase == static_cast<int>(Phase::Calibrating)) {
+    char q[80];
+    std::snprintf(q, sizeof q, "joints %d/%zu, residual %.2f mm", s.calculatedJoints.load(), J,
+                  double(s.meanResidualMm.load()));
+    quality = q;
+  }
+  if (phase == static_cast<int>(Phase::CapturingGym)) {
+    char q[40];
+    std::snprintf(q, sizeof q, " (gym %.0f%%)", double(s.gymProgress.load()) * 100.0);
+    quality += q;
+  }
+  std::snprintf(line, sizeof line,
+                "%.1f Hz in | %s%s%s | latency p50 %.2f p99 %.2f ms | ws %d clients, vmc %d | "
+                "dropped %llu, skipped %llu%s",
+                rate, phaseName(static_cast<Phase>(phase)), quality.empty() ? "" : ": ",
+                quality.c_str(), double(s.latencyP50Ms.load()), double(s.latencyP99Ms.load()),
+                s.clients.load(), s.vmcTargets.load(),
+                static_cast<unsigned long long>(s.framesDropped.load()),
+                static_cast<unsigned long long>(s.framesSkipped.load()), sender.c_str());
+  return line;
+}
+
+}  // namespace
+}  // namespace live
+
+int runLive(int argc, char** argv) {
+  using namespace live;
+  std::vector<Option> options{{"markerset"}, {"gym"},      {"load-calibration"}, {"character"},
+                              {"roles"},     {"no-foot-planting", false},        {"ws"},
+                              {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
+                              {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
+                              {"stall-seconds"}};
+  const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
+  const Option& osc_in = option(options, "osc-in");
+  if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
+  if (positional.empty() && !osc_in.given)
+    throw UsageError("no source: give a TAKE file or --osc-in PORT");
+  if (!positional.empty() && osc_in.given)
+    throw UsageError("a TAKE file and --osc-in exclude each other");
+  const Option& markerset = option(options, "markerset");
+  if (!markerset.value) throw UsageError("--markerset FILE is required");
+  const Option& gym = option(options, "gym");
+  const Option& load = option(options, "load-calibration");
+  if (gym.given && load.given) throw UsageError("--gym and --load-calibration exclude each other");
+  const Option& character = option(options, "character");
+  const Option& roles = option(options, "roles");
+  if (roles.given && !character.given) throw UsageError("--roles needs --character CHAR.bvh");
+  if (option(options, "no-foot-planting").given && !character.given)
+    throw UsageError("--no-foot-planting needs --character CHAR.bvh");
+  if (character.value && extensionOf(*character.value) != "bvh")
+    throw UsageError("--character: '" + *character.value + "' must be a .bvh file");
+  const bool loop = option(options, "loop").given;
+  if (loop && positional.empty()) throw UsageError("--loop needs a TAKE file");
+  double speed = 1.0;
+  if (const Option& o = option(options, "speed"); o.value) {
+    if (positional.empty()) throw UsageError("--speed needs a TAKE file");
+    speed = parseNumber("--speed", *o.value);
+    if (!(speed > 0.0) || speed > 100.0) throw UsageError("--speed must be in (0, 100]");
+  }
+  double duration = -1.0;
+  if (const Option& o = option(options, "duration"); o.value) {
+    duration = parseNumber("--duration", *o.value);
+    if (!(duration > 0.0)) throw UsageError("--duration must be positive");
+  }
+  double stall_seconds = 2.0;
+  if (const Option& o = option(options, "stall-seconds"); o.value) {
+    stall_seconds = parseNumber("--stall-seconds", *o.value);
+    if (!(stall_seconds > 0.0)) throw UsageError("--stall-seconds must be positive");
+  }
+  double osc_metres_per_unit = 1.0;
+  if (const Option& o = option(options, "osc-units"); o.value) {
+    if (!osc_in.given) throw UsageError("--osc-units needs --osc-in");
+    if (*o.value == "mm") osc_metres_per_unit = 0.001;
+    else if (*o.value != "m") throw UsageError("--osc-units: expected m or mm, found '" + *o.value + "'");
+  }
+  const std::optional<io::UpAxis> up = upOption(option(options, "up"));
+  ServerOptions server_options;
+  server_options.stallSeconds = stall_seconds;
+  if (const Option& o = option(options, "ws"); o.value) {
+    auto [host, port] = hostPort(*o.value, "--ws", 0, true);
+    if (!host.empty()) server_options.wsHost = host;
+    server_options.ws = true;
+    server_options.wsPort = port;
+  }
+  if (const Option& o = option(options, "vmc"); o.value) {
+    auto [host, port] = hostPort(*o.value, "--vmc", 39539, false);
+    if (host.empty()) throw UsageError("--vmc: expected HOST[:PORT], found '" + *o.value + "'");
+    if (!character.given) throw UsageError("--vmc needs --character CHAR.bvh (VMC carries a character)");
+    server_options.vmcHost = host;
+    server_options.vmcPort = port;
+  }
+  std::uint16_t osc_port = 0;
+  if (osc_in.value) {
+    const std::uint64_t p = parseUnsigned("--osc-in", *osc_in.value);
+    if (p == 0 || p > 65535) throw UsageError("--osc-in: expected a port 1-65535");
+    osc_port = static_cast<std::uint16_t>(p);
+  }
+  GymRange range;
+  if (gym.value) range = parseGymRange(*gym.value);
+  server_options.webDir = option(options, "web-dir").value.value_or(KIIP_LIVE_WEB_DIR);
+
+  // Set-up (failures are failed runs, exit 1).
+  const io::MarkerSet<Topology> set = io::readMarkerSet<Topology>(*markerset.value);
+  std::optional<retarget::Character> target;
+  retarget::RetargetOptions retarget_options;
+  retarget_options.footPlanting.enabled = !option(options, "no-foot-planting").given;
+  if (character.value) target = loadCharacter(*character.value, roles.value);
+  server_options.character = target ? &*target : nullptr;
+
+  std::optional<InputFile> in;
+  std::vector<int> columns;
+  io::FileCoordinates coords;
+  GymPlan plan;
+  std::size_t gym_capacity = 0;
+  if (!positional.empty()) {
+    in = readInput(positional[0], up);
+    const io::MarkerTrajectories& t = in->trajectories;
+    if (!(t.rate > 0.0)) fail(("'" + in->path + "' has no frame rate").c_str());
+    if (t.frameCount() == 0) fail(("'" + in->path + "' has no frames").c_str());
+    coords = io::fileCoordinates(t, in->axes);
+    columns = io::mapMarkers(set, t.labels);
+    if (gym.given) {
+      plan.indexBased = true;
+      plan.begin = static_cast<std::int64_t>(firstFrameAt(range.start, t.rate));
+      plan.end = static_cast<std::int64_t>(std::min(firstFrameAt(range.end, t.rate), t.frameCount()));
+      if (plan.begin >= static_cast<std::int64_t>(t.frameCount()))
+        fail("--gym starts after the last frame");
+      if (plan.end <= plan.begin) fail("--gym holds no frame");
+      gym_capacity = static_cast<std::size_t>(plan.end - plan.begin);
+    }
+    std::printf("input: %s (%s, %zu frames at %g Hz, %s), replayed at %gx%s\n", in->path.c_str(),
+                in->format.c_str(), t.frameCount(), t.rate, t.units.c_str(), speed,
+                loop ? ", looped" : "");
+    char rate[80];
+    std::snprintf(rate, sizeof rate, "file %g Hz x %g", t.rate, speed);
+    server_options.rateText = rate;
+  } else {
+    if (gym.given) {
+      plan.startTime = range.start;
+      plan.endTime = range.end;
+    }
+    std::printf("input: OSC on UDP port %u (%s, %s-up)\n", unsigned(osc_port),
+                osc_metres_per_unit == 1.0 ? "m" : "mm",
+                up && *up == io::UpAxis::Z ? "z" : "y");
+    server_options.rateText = "OSC";
+  }
+  // Page-driven calibration or an OSC gym: room for 60 s at 240 Hz.
+  gym_capacity = std::max<std::size_t>(gym_capacity, 14400);
+
+  Shared shared;
+  auto queue = std::make_unique<PublishQueue>();
+  const std::size_t character_joints = target ? target->size() : 0;
+  queue->forEachSlot([&](LiveFrame& f) { f.character = retarget::CharacterPose<double>(character_joints); });
+  SolveLoop solve(shared, *queue, target ? &*target : nullptr, retarget_options, gym_capacity);
+  if (load.value) {
+    auto engine = std::make_unique<Engine>();
+    engine->calibration = io::loadCalibration<double, Topology>(*load.value, topologyName);
+    engine->generation = 1;
+    engine->solver.emplace(engine->calibration);
+    if (target) {
+      engine->retargeter.emplace(*target, engine->calibration, retarget_options);
+      engine->characterPose = engine->retargeter->makePose();
+      server_options.characterUnitsPerMetre = engine->retargeter->scale();
+    }
+    shared.setReport("calibration loaded from " + *load.value, std::string());
+    std::printf("calibration: loaded from %s\n", load.value->c_str());
+    solve.useEngine(std::move(engine));
+  } else if (gym.given) {
+    solve.planGym(plan);
+    std::printf("calibration: from the gym %g s to %g s\n", range.start, range.end);
+  } else {
+    std::printf("calibration: none yet (the page's Calibrate button starts one)\n");
+  }
+  if (target && !load.value) {
+    // The scale needs a calibration: the character is shown at its own size / this first
+    // estimate until one is there (the VMC positions use the retargeter's scale later).
+    server_options.characterUnitsPerMetre = 0.0;
+  }
+  if (target) printCharacter(*target, "'" + *character.value + "'", server_options.characterUnitsPerMetre,
+                             "character units");
+
+  Server server(server_options, shared, *queue);
+  server.start();
+  if (server_options.ws)
+    std::printf("serving: http://%s:%u/ (Foxglove WebSocket foxglove.websocket.v1 on the same port)\n",
+                server_options.wsHost.value_or("localhost").c_str(), unsigned(server.wsPort()));
+  if (server_options.vmcHost)
+    std::printf("sending: VMC to %s:%u\n", server_options.vmcHost->c_str(), unsigned(server_options.vmcPort));
+  std::fflush(stdout);
+
+  g_stop = &shared.stop;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  // The solve thread.
+  std::thread solver_thread;
+  std::unique_ptr<OscSource> osc;
+  auto input_queue = std::make_unique<InputQueue>();
+  if (in) {
+    solver_thread = std::thread([&] {
+      FileReplay replay(in->trajectories, columns, coords, speed, loop);
+      InputFrame frame;
+      while (!shared.stop.load(std::memory_order_relaxed)) {
+        const ReadResult r = replay.poll(frame);
+        if (r == ReadResult::Frame) {
+          frame.readNs = nowNs();
+          solve.process(frame);
+        } else if (r == ReadResult::End) {
+          shared.sourceEnded.store(true);
+          break;
+        } else {
+          std::this_thread::sleep_for(
+              std::chrono::nanoseconds(std::min<std::int64_t>(replay.dueInNs(), 100000)));
+        }
+      }
+    });
+  } else {
+    std::vector<std::string> labels(M);
+    for (std::size_t l = 0; l < L; ++l)
+      for (std::size_t m = 0; m < set.labels[l].size(); ++m)
+        labels[static_cast<std::size_t>(Traits::markerOffset[l]) + m] = set.labels[l][m];
+    osc = std::make_unique<OscSource>(osc_port, labels, io::FileCoordinates{io::AxisMapping{up.value_or(io::UpAxis::Y)}, osc_metres_per_unit},
+                                      shared, *input_queue);
+    osc->start();
+    solver_thread = std::thread([&] {
+      while (!shared.stop.load(std::memory_order_relaxed)) {
+        InputFrame* frame = input_queue->front();
+        if (frame == nullptr) {
+          std::this_thread::sleep_for(std::chrono::microseconds(50));
+          continue;
+        }
+        frame->readNs = nowNs();
+        solve.process(*frame);
+        input_queue->pop();
+      }
+    });
+  }
+
+  // The status line, once a second; phase changes as they happen.
+  const bool terminal = isatty(STDERR_FILENO) == 1;
+  const auto started = Clock::now();
+  auto last_status = started;
+  std::uint64_t last_frames = 0;
+  int last_phase = -1;
+  while (!shared.stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto now = Clock::now();
+    if (shared.sourceEnded.load() && shared.framesPublished.load() == shared.framesIn.load() - shared.framesDropped.load() &&
+        queue->size() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last writes out
+      break;
+    }
+    if (duration > 0 && std::chrono::duration<double>(now - started).count() >= duration) break;
+    if (const int p = shared.phase.load(); p != last_phase) {
+      if (last_phase >= 0 || p != 0)
+        std::fprintf(stderr, "%skiip live: %s\n", terminal ? "\r\033[K" : "", phaseName(static_cast<Phase>(p)));
+      last_phase = p;
+    }
+    if (now - last_status >= std::chrono::seconds(1)) {
+      const std::uint64_t frames = shared.framesIn.load();
+      const double rate = double(frames - last_frames) / std::chrono::duration<double>(now - last_status).count();
+      last_frames = frames;
+      last_status = now;
+      const std::string line = formatStatus(shared, rate, osc != nullptr);
+      if (terminal) std::fprintf(stderr, "\r\033[K%s", line.c_str());
+      else std::fprintf(stderr, "status: %s\n", line.c_str());
+    }
+  }
+  if (terminal) std::fputc('\n', stderr);
+  shared.stop.store(true);
+  solver_thread.join();
+  solve.finish();
+  if (osc) osc->stop();
+  server.stop();
+
+  const std::uint64_t frames = shared.framesIn.load();
+  const double span = double(shared.lastInNs.load() - shared.firstInNs.load()) * 1e-9;
+  const double rate = frames > 1 && span > 0 ? double(frames - 1) / span : 0.0;
+  std::printf("live: %llu frames in over %.3f s: %.3f Hz", static_cast<unsigned long long>(frames), span, rate);
+  if (in) {
+    const double expected = in->trajectories.rate * speed;
+    std::printf(" (file %g Hz x %g: %+.3f %%)", in->trajectories.rate, speed,
+                expected > 0 ? (rate / expected - 1.0) * 100.0 : 0.0);
+  }
+  std::printf("\n  frames solved: %llu; rejected by the solver: %llu; dropped by the server: %llu\n",
+              static_cast<unsigned long long>(shared.framesSolved.load()),
+              static_cast<unsigned long long>(shared.framesRejected.load()),
+              static_cast<unsigned long long>(shared.framesDropped.load()));
+  if (osc)
+    std::printf("  osc: %llu packets, %llu malformed, %llu sender restarts\n",
+                static_cast<unsigned long long>(shared.packetsIn.load()),
+                static_cast<unsigned long long>(shared.garbagePackets.load()),
+                static_cast<unsigned long long>(shared.senderRestarts.load()));
+  if (server_options.ws) {
+    const LatencySummary l = server.wsLatency();
+    std::printf("  ws: %llu messages, latency frame in -> message out p50 %.3f ms, p99 %.3f ms, max %.3f ms "
+                "(%llu frames); clients dropped %llu, frames skipped %llu\n",
+                static_cast<unsigned long long>(server.wsMessages()), l.p50Ms, l.p99Ms, l.maxMs,
+                static_cast<unsigned long long>(l.count),
+                static_cast<unsigned long long>(shared.clientsDropped.load()),
+                static_cast<unsigned long long>(shared.framesSkipped.load()));
+  }
+  if (server_options.vmcHost) {
+    const LatencySummary l = server.vmcLatency();
+    std::printf("  vmc: %llu bundles, latency frame in -> bundle sent p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
+                static_cast<unsigned long long>(server.vmcBundles()), l.p50Ms, l.p99Ms, l.maxMs);
+  }
+  {
+    const std::lock_guard<std::mutex> lock(shared.reportMutex);
+    if (!shared.statusText.empty()) std::printf("  calibration: %s\n", shared.statusText.c_str());
+  }
+  return 0;
+}
+
+}  // namespace kiip::cli
