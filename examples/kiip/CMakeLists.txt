@@ -48,6 +48,18 @@ if(KIIP_BUILD_LIVE AND Boost_FOUND AND nlohmann_json_FOUND)
     COMMENT "kiip live: the page and three.js into ${kiip_live_web}")
   add_dependencies(kiip_tool kiip_live_web)
   message(STATUS "kiip live: on (page served from ${kiip_live_web})")
+  if(KIIP_BUILD_TESTS)
+    # Real clients (tests/live: @foxglove/ws-protocol, npm osc, liblo's oscsend/oscdump,
+    # headless Chromium through playwright-core); each skips (77) without what it needs. One
+    # at a time: they measure rates.
+    foreach(case foxglove vmc osc-in stall browser)
+      add_test(NAME kiip_live_${case}
+        COMMAND sh "${PROJECT_SOURCE_DIR}/tests/live/live_test.sh" ${case} $<TARGET_FILE:kiip_tool>
+                "${PROJECT_SOURCE_DIR}/tests/live" "${CMAKE_CURRENT_BINARY_DIR}/live_${case}" "${KIIP_DATA_DIR}")
+      set_tests_properties(kiip_live_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+        RESOURCE_LOCK kiip_live LABELS live)
+    endforeach()
+  endif()
 else()
   message(STATUS "kiip live: off (needs Boost >= 1.74 headers and nlohmann_json 3)")
 endif()

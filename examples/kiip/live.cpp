@@ -79,6 +79,8 @@ const char* const liveHelp =
     "  --osc-units m|mm         units of OSC coordinates (default m)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
+    "  --wait-clients N         start replaying the file once N WebSocket clients have\n"
+    "                           subscribed (at most 30 s; for tests and load runs)\n"
     "  --help                   this text\n";
 
 namespace live {
@@ -463,7 +465,7 @@ int runLive(int argc, char** argv) {
                               {"roles"},     {"no-foot-planting", false},        {"ws"},
                               {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
                               {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
-                              {"stall-seconds"}};
+                              {"stall-seconds"}, {"wait-clients"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   const Option& osc_in = option(options, "osc-in");
   if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
@@ -500,6 +502,14 @@ int runLive(int argc, char** argv) {
   if (const Option& o = option(options, "stall-seconds"); o.value) {
     stall_seconds = parseNumber("--stall-seconds", *o.value);
     if (!(stall_seconds > 0.0)) throw UsageError("--stall-seconds must be positive");
+  }
+  int wait_clients = 0;
+  if (const Option& o = option(options, "wait-clients"); o.value) {
+    if (positional.empty()) throw UsageError("--wait-clients needs a TAKE file");
+    if (!option(options, "ws").given) throw UsageError("--wait-clients needs --ws");
+    const std::uint64_t n = parseUnsigned("--wait-clients", *o.value);
+    if (n > 1000) throw UsageError("--wait-clients: at most 1000");
+    wait_clients = static_cast<int>(n);
   }
   double osc_metres_per_unit = 1.0;
   if (const Option& o = option(options, "osc-units"); o.value) {
@@ -605,13 +615,12 @@ int runLive(int argc, char** argv) {
   } else {
     std::printf("calibration: none yet (the page's Calibrate button starts one)\n");
   }
-  if (target && !load.value) {
-    // The scale needs a calibration: the character is shown at its own size / this first
-    // estimate until one is there (the VMC positions use the retargeter's scale later).
-    server_options.characterUnitsPerMetre = 0.0;
-  }
-  if (target) printCharacter(*target, "'" + *character.value + "'", server_options.characterUnitsPerMetre,
-                             "character units");
+  if (target && load.value)
+    printCharacter(*target, "'" + *character.value + "'", server_options.characterUnitsPerMetre,
+                   "character units");
+  else if (target)
+    std::printf("character: '%s', %zu joints (its scale follows from the calibration)\n",
+                character.value->c_str(), target->size());
 
   Server server(server_options, shared, *queue);
   server.start();
@@ -632,6 +641,10 @@ int runLive(int argc, char** argv) {
   auto input_queue = std::make_unique<InputQueue>();
   if (in) {
     solver_thread = std::thread([&] {
+      const auto wait_until = Clock::now() + std::chrono::seconds(30);
+      while (shared.subscribedClients.load() < wait_clients && Clock::now() < wait_until &&
+             !shared.stop.load())
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
       FileReplay replay(in->trajectories, columns, coords, speed, loop);
       InputFrame frame;
       while (!shared.stop.load(std::memory_order_relaxed)) {

@@ -84,6 +84,7 @@ struct Shared {
 
   // Publisher figures, updated once per second by the server thread.
   std::atomic<int> clients{0}, vmcTargets{0};
+  std::atomic<int> subscribedClients{0};  ///< clients subscribed to at least one channel
   std::atomic<std::uint64_t> clientsDropped{0}, framesSkipped{0};
   std::atomic<float> latencyP50Ms{0.f}, latencyP99Ms{0.f};
 

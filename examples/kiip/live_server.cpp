@@ -366,6 +366,8 @@ struct Server::Impl {
         for (auto& s : c.subscription)
           if (s == id.get<std::int64_t>()) s = -1;
       }
+      countSubscribed();
+      countSubscribed();
     } else if (op == "kiip.calibrate") {
       double seconds = 10.0;
       if (j.contains("seconds") && j["seconds"].is_number()) seconds = j["seconds"].get<double>();
@@ -377,6 +379,13 @@ struct Server::Impl {
     }
   }
 
+  void countSubscribed() {
+    int n = 0;
+    for (const auto& c : clients)
+      n += std::any_of(c->subscription.begin(), c->subscription.end(), [](auto s) { return s >= 0; }) ? 1 : 0;
+    shared.subscribedClients.store(n);
+  }
+
   void removeClient(Client& c, const char* why) {
     const auto it = std::find_if(clients.begin(), clients.end(), [&](const auto& p) { return p.get() == &c; });
     if (it == clients.end()) return;
@@ -384,6 +393,7 @@ struct Server::Impl {
     const auto keep = *it;  // alive until its handlers have run
     clients.erase(it);
     shared.clients.store(static_cast<int>(clients.size()));
+    countSubscribed();
     boost::system::error_code ec;
     beast::get_lowest_layer(keep->ws).socket().close(ec);
   }
