@@ -52,7 +52,7 @@ if(KIIP_BUILD_LIVE AND Boost_FOUND AND nlohmann_json_FOUND)
     # Real clients (tests/live: @foxglove/ws-protocol, npm osc, liblo's oscsend/oscdump,
     # headless Chromium through playwright-core); each skips (77) without what it needs. One
     # at a time: they measure rates.
-    foreach(case foxglove vmc osc-in stall browser)
+    foreach(case foxglove vmc osc-in stall load browser)
       add_test(NAME kiip_live_${case}
         COMMAND sh "${PROJECT_SOURCE_DIR}/tests/live/live_test.sh" ${case} $<TARGET_FILE:kiip_tool>
                 "${PROJECT_SOURCE_DIR}/tests/live" "${CMAKE_CURRENT_BINARY_DIR}/live_${case}" "${KIIP_DATA_DIR}")

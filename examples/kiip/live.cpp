@@ -14,6 +14,9 @@
 #include <thread>
 #include <vector>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <kiip/calibration/base_pose.hpp>
@@ -79,6 +82,7 @@ const char* const liveHelp =
     "  --osc-units m|mm         units of OSC coordinates (default m)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
+    "  --realtime               run the solve and publish threads SCHED_FIFO (if permitted)\n"
     "  --wait-clients N         start replaying the file once N WebSocket clients have\n"
     "                           subscribed (at most 30 s; for tests and load runs)\n"
     "  --help                   this text\n";
@@ -94,6 +98,17 @@ const char* phaseName(Phase phase) noexcept {
     case Phase::Solving: return "solving";
   }
   return "?";
+}
+
+bool raiseThreadPriority(int priority, std::string& why) noexcept {
+  prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);  // 1 us: naps end when asked
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+    why = e == EPERM ? "not permitted (needs CAP_SYS_NICE or an rtprio limit)" : "refused";
+    return false;
+  }
+  return true;
 }
 
 namespace {
@@ -465,7 +480,7 @@ int runLive(int argc, char** argv) {
                               {"roles"},     {"no-foot-planting", false},        {"ws"},
                               {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
                               {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
-                              {"stall-seconds"}, {"wait-clients"}};
+                              {"stall-seconds"}, {"wait-clients"}, {"realtime", false}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   const Option& osc_in = option(options, "osc-in");
   if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
@@ -520,6 +535,15 @@ int runLive(int argc, char** argv) {
   const std::optional<io::UpAxis> up = upOption(option(options, "up"));
   ServerOptions server_options;
   server_options.stallSeconds = stall_seconds;
+  const bool realtime = option(options, "realtime").given;
+  server_options.realtime = realtime;
+  // The solve thread (and the publisher, in the server) take this at their start.
+  const auto raise = [realtime](const char* thread) {
+    if (!realtime) return;
+    std::string why;
+    if (!raiseThreadPriority(thread[0] == 's' ? 30 : 20, why))
+      std::fprintf(stderr, "kiip live: --realtime: the %s thread stays at normal priority: %s\n", thread, why.c_str());
+  };
   if (const Option& o = option(options, "ws"); o.value) {
     auto [host, port] = hostPort(*o.value, "--ws", 0, true);
     if (!host.empty()) server_options.wsHost = host;
@@ -641,6 +665,7 @@ int runLive(int argc, char** argv) {
   auto input_queue = std::make_unique<InputQueue>();
   if (in) {
     solver_thread = std::thread([&] {
+      raise("solve");
       const auto wait_until = Clock::now() + std::chrono::seconds(30);
       while (shared.subscribedClients.load() < wait_clients && Clock::now() < wait_until &&
              !shared.stop.load())
@@ -670,6 +695,7 @@ int runLive(int argc, char** argv) {
                                       shared, *input_queue);
     osc->start();
     solver_thread = std::thread([&] {
+      raise("solve");
       while (!shared.stop.load(std::memory_order_relaxed)) {
         InputFrame* frame = input_queue->front();
         if (frame == nullptr) {

@@ -104,6 +104,11 @@ struct Shared {
   }
 };
 
+/// --realtime: SCHED_FIFO (priority `priority`) and 1 us timer slack for the calling thread.
+/// Returns false, with the reason in `why`, when the system refuses (no CAP_SYS_NICE or
+/// RLIMIT_RTPRIO); the thread then runs on at normal priority.
+bool raiseThreadPriority(int priority, std::string& why) noexcept;
+
 /// What the server publishes and where.
 struct ServerOptions {
   std::optional<std::string> wsHost;  ///< bind address (default all interfaces)
@@ -116,6 +121,7 @@ struct ServerOptions {
   double characterUnitsPerMetre = 1.0;  ///< the retargeter's scale
   double stallSeconds = 2.0;          ///< a client whose writes stall this long is dropped
   std::string rateText;               ///< "file 240 Hz" etc., for the page
+  bool realtime = false;              ///< raise the publisher thread's priority
 };
 
 /// Latencies (ns) of every message sent, with percentiles. Kept by the server thread.

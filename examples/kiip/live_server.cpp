@@ -290,6 +290,8 @@ struct Server::Impl {
       if (request.method() != http::verb::get && request.method() != http::verb::head) {
         response.result(http::status::method_not_allowed);
         response.body() = "GET only\n";
+      } else if (name == "favicon.ico") {
+        response.result(http::status::no_content);
       } else if (file == impl.files.end()) {
         response.result(http::status::not_found);
         response.set(http::field::content_type, "text/plain");
@@ -778,6 +780,11 @@ struct Server::Impl {
   }
 
   void run() {
+    if (options.realtime) {
+      std::string why;
+      if (!raiseThreadPriority(20, why))
+        std::fprintf(stderr, "kiip live: --realtime: the publish thread stays at normal priority: %s\n", why.c_str());
+    }
     auto guard = asio::make_work_guard(io);
     while (!stopping.load(std::memory_order_acquire)) {
       io.run_for(std::chrono::microseconds(200));

@@ -37,7 +37,7 @@ try {
       const d = g.getImageData(0, 0, c.width, c.height).data;
       for (let i = 0; i < d.length; i += 4) {
         const [r, gr, b] = [d[i], d[i + 1], d[i + 2]];
-        if (r > 150 && gr > 50 && gr < 190 && b < 90 && r - gr > 50) ++orange;
+        if (r > 200 && gr > 100 && gr < 180 && b < 70) ++orange;  // the joints: (1, 0.55, 0.1)
         if (r > 190 && gr > 190 && b > 190) ++light;
       }
     }

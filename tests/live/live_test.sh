@@ -11,6 +11,8 @@
 #             a sender that sends garbage, stops and restarts is survived, calibration kept
 #   stall     one client stops reading: it is dropped (the log says so), the other client
 #             still receives every frame at the file's rate, nothing is dropped by the server
+#   load      240 Hz take + character, 8 clients on every channel + a VMC receiver for
+#             LIVE_LOAD_SECONDS (30): no frame dropped, every client gets every frame
 #   browser   headless Chromium (playwright-core) opens the page, receives frames and its
 #             scene graph and screenshot show the skeleton
 # Exit 77 (skipped) without node, the npm packages (npm ci --prefix tests/live) or, for
@@ -89,7 +91,8 @@ vmc)
   vmc_port=$((39000 + $$ % 500))
   node "$js/vmc_receiver.mjs" $vmc_port bundles.jsonl >receiver.json 2>receiver.err &
   receiver=$!
-  sleep 0.5
+  i=0
+  while ! grep -q listening receiver.err 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
   start_live take.c3d --markerset take.markers --load-calibration take.kcal --character "$character" \
     --vmc 127.0.0.1:$vmc_port
   wait_live
@@ -125,7 +128,7 @@ osc-in)
   types=$(for l in $labels; do printf s; done)
   oscsend localhost $osc_port /kiip/labels "$types" $labels || die "oscsend labels"
   for k in 0 1 2; do
-    row=$(sed -n "$((6 + k))p" take.trc | tr '\t' ' ')
+    row=$(awk -v k=$k 'NR > 5 && NF { if (n++ == k) { print; exit } }' take.trc | tr '\t' ' ')
     set -- $row
     frame=$(($1 - 1)); time=$2; shift 2
     oscsend localhost $osc_port /kiip/frame "if$(for v in "$@"; do printf f; done)" $frame "$time" "$@" || die "oscsend frame"
@@ -157,7 +160,7 @@ stall)
   staller=$!
   node "$js/foxglove_client.mjs" joints "ws://127.0.0.1:$PORT/" received.csv 240 >client.json || die "client"
   wait_live
-  wait $staller
+  kill $staller 2>/dev/null  # it stopped reading, so it never sees the close
   cat client.json
   grep 'stopped reading' live.err || die "the log does not say the stalled client was dropped"
   grep -q 'dropped by the server: 0' live.out || die "the server dropped frames"
@@ -168,6 +171,44 @@ stall)
     die "the reading client suffered"
   check_replay_rate
   grep 'ws:' live.out
+  ;;
+load)
+  # The real-time figure: a 240 Hz full-body take with the character, 8 WebSocket clients on
+  # every channel and a VMC receiver, for LIVE_LOAD_SECONDS (default 30; docs: 600).
+  seconds=${LIVE_LOAD_SECONDS:-30}
+  character="$data/bvh/bvh11/131_01.bvh"
+  [ -f "$character" ] || skip "no character BVH in the data folder ($character)"
+  "$kiip" synth long.c3d --markerset take.markers --gym 8 --performance 22 --noise 0.5 --rate 240 \
+    --seed 5 --dropout 0.01 >/dev/null || die "kiip synth"
+  "$kiip" solve long.c3d --markerset take.markers --gym 0:8 --save-calibration take.kcal >/dev/null || die "kiip solve"
+  vmc_port=$((41000 + $$ % 500))
+  node "$js/vmc_receiver.mjs" $vmc_port bundles.jsonl >receiver.json 2>receiver.err &
+  receiver=$!
+  i=0
+  while ! grep -q listening receiver.err 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  start_live long.c3d --markerset take.markers --load-calibration take.kcal --character "$character" \
+    --ws 127.0.0.1:0 --vmc 127.0.0.1:$vmc_port --loop --duration "$seconds" --wait-clients 8 ${LIVE_LOAD_FLAGS:-}
+  pids=
+  for c in 1 2 3 4 5 6 7 8; do
+    node "$js/foxglove_client.mjs" all "ws://127.0.0.1:$PORT/" >client$c.json &
+    pids="$pids $!"
+  done
+  wait_live
+  for p in $pids; do wait $p; done
+  wait $receiver
+  cat live.out
+  grep -E 'ws client|stays at normal' live.err | head -20
+  in=$(sed -n 's/^live: \([0-9]*\) frames in.*/\1/p' live.out)
+  for c in 1 2 3 4 5 6 7 8; do
+    n=$(sed -n 's/.*"\/markers":\([0-9]*\).*/\1/p' client$c.json)
+    echo "client $c: $n /markers messages of $in frames"
+    [ "$n" = "$in" ] || die "client $c received $n of $in frames"
+  done
+  bundles=$(wc -l <bundles.jsonl)
+  echo "vmc receiver: $bundles bundles of $in frames"
+  [ "$bundles" -ge $((in * 99 / 100)) ] || die "VMC receiver got $bundles of $in"
+  grep -q 'dropped by the server: 0' live.out || die "frames dropped by the server"
+  check_replay_rate
   ;;
 browser)
   chromium=$(command -v chromium || command -v chromium-browser || true)

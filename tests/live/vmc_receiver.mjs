@@ -6,10 +6,14 @@
 //   node vmc_receiver.mjs PORT OUT.jsonl
 import osc from "osc";
 import { createWriteStream } from "node:fs";
+import dgram from "node:dgram";
 
 const [portText, out] = process.argv.slice(2);
 const file = createWriteStream(out);
-const port = new osc.UDPPort({ localAddress: "127.0.0.1", localPort: Number(portText), metadata: true });
+// Our own socket, with room for bursts while node's event loop is busy.
+const socket = dgram.createSocket({ type: "udp4", recvBufferSize: 8 << 20 });
+socket.bind(Number(portText), "127.0.0.1");
+const port = new osc.UDPPort({ socket, metadata: true });
 let last = 0, bundles = 0;
 port.on("bundle", (bundle) => {
   const record = { arrival: performance.now(), bones: {} };

@@ -27,7 +27,7 @@ scene.background = new THREE.Color(0x15171c);
 state.scene = scene;
 const camera = new THREE.PerspectiveCamera(45, 1, 0.05, 100);
 camera.up.set(0, 0, 1);
-camera.position.set(0.6, -4.2, 1.6);
+camera.position.set(0.6, -3.4, 1.5);
 const target = new THREE.Vector3(0.6, 0, 0.9);
 camera.lookAt(target);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x334455, 2.0));
@@ -37,7 +37,7 @@ scene.add(grid);
 
 const sphere = new THREE.SphereGeometry(0.5, 12, 8);
 function spheres(count, name) {
-  const mesh = new THREE.InstancedMesh(sphere, new THREE.MeshLambertMaterial({ color: 0xffffff }), count);
+  const mesh = new THREE.InstancedMesh(sphere, new THREE.MeshBasicMaterial({ color: 0xffffff }), count);
   mesh.name = name;
   mesh.count = 0;
   mesh.frustumCulled = false;
@@ -62,15 +62,16 @@ const characterLines = lines(1024, 0xbf99ff, "character bones");
 
 const matrix = new THREE.Matrix4();
 const color = new THREE.Color();
-function setSpheres(mesh, list) {
+function setSpheres(mesh, list, scale = 1.5) {
   mesh.count = Math.min(list.length, mesh.instanceMatrix.count);
   for (let i = 0; i < mesh.count; ++i) {
     const s = list[i];
     const p = s.pose.position;
-    const d = s.size.x;
+    const d = s.size.x * scale;
     matrix.makeScale(d, d, d).setPosition(p.x, p.y, p.z);
     mesh.setMatrixAt(i, matrix);
-    mesh.setColorAt(i, color.setRGB(s.color.r, s.color.g, s.color.b));
+    // Foxglove colours are sRGB values: shown as sent.
+    mesh.setColorAt(i, color.setRGB(s.color.r, s.color.g, s.color.b, THREE.SRGBColorSpace));
   }
   mesh.instanceMatrix.needsUpdate = true;
   if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
@@ -157,7 +158,10 @@ function connect() {
     if (typeof event.data === "string") {
       const m = JSON.parse(event.data);
       if (m.op === "advertise") {
-        const subscriptions = m.channels.map((c) => { topics.set(c.id, c.topic); return { id: c.id, channelId: c.id }; });
+        // What the page draws; the FrameTransforms channels are for Foxglove and other clients.
+        const wanted = ["/markers", "/actor/skeleton", "/character/skeleton", "/kiip/status"];
+        const subscriptions = m.channels.filter((c) => wanted.includes(c.topic))
+          .map((c) => { topics.set(c.id, c.topic); return { id: c.id, channelId: c.id }; });
         socket.send(JSON.stringify({ op: "subscribe", subscriptions }));
       }
       return;
