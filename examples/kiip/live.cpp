@@ -670,6 +670,7 @@ int runLive(int argc, char** argv) {
       while (shared.subscribedClients.load() < wait_clients && Clock::now() < wait_until &&
              !shared.stop.load())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      shared.sourceStarted.store(true);
       FileReplay replay(in->trajectories, columns, coords, speed, loop);
       InputFrame frame;
       while (!shared.stop.load(std::memory_order_relaxed)) {
@@ -694,6 +695,7 @@ int runLive(int argc, char** argv) {
     osc = std::make_unique<OscSource>(osc_port, labels, io::FileCoordinates{io::AxisMapping{up.value_or(io::UpAxis::Y)}, osc_metres_per_unit},
                                       shared, *input_queue);
     osc->start();
+    shared.sourceStarted.store(true);
     solver_thread = std::thread([&] {
       raise("solve");
       while (!shared.stop.load(std::memory_order_relaxed)) {
@@ -711,7 +713,8 @@ int runLive(int argc, char** argv) {
 
   // The status line, once a second; phase changes as they happen.
   const bool terminal = isatty(STDERR_FILENO) == 1;
-  const auto started = Clock::now();
+  auto started = Clock::now();
+  bool source_started = false;
   auto last_status = started;
   std::uint64_t last_frames = 0;
   int last_phase = -1;
@@ -723,7 +726,12 @@ int runLive(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last writes out
       break;
     }
-    if (duration > 0 && std::chrono::duration<double>(now - started).count() >= duration) break;
+    if (!source_started && shared.sourceStarted.load()) {
+      source_started = true;
+      started = now;  // --duration counts from the first frame, not from waiting for clients
+    }
+    if (duration > 0 && source_started && std::chrono::duration<double>(now - started).count() >= duration)
+      break;
     if (const int p = shared.phase.load(); p != last_phase) {
       if (last_phase >= 0 || p != 0)
         std::fprintf(stderr, "%skiip live: %s\n", terminal ? "\r\033[K" : "", phaseName(static_cast<Phase>(p)));

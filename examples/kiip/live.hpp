@@ -73,6 +73,7 @@ struct Shared {
   std::atomic<float> meanResidualMm{0.f};
   std::atomic<float> gymProgress{0.f};
   std::atomic<bool> sourceEnded{false};
+  std::atomic<bool> sourceStarted{false};  ///< after --wait-clients; --duration counts from here
 
   // From the page: {"op":"kiip.calibrate","seconds":S}.
   std::atomic<bool> calibrateRequest{false};
