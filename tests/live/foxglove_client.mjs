@@ -64,4 +64,6 @@ client.on("close", () => {
   console.log(JSON.stringify(summary));
   process.exit(0);
 });
-setTimeout(() => { console.error("client: timed out"); process.exit(3); }, 120000);
+// A guard against a server that never closes: 120 s, or KIIP_CLIENT_TIMEOUT_S.
+setTimeout(() => { console.error("client: timed out"); process.exit(3); },
+           1000 * Number(process.env.KIIP_CLIENT_TIMEOUT_S ?? 120));

@@ -189,6 +189,7 @@ load)
   start_live long.c3d --markerset take.markers --load-calibration take.kcal --character "$character" \
     --ws 127.0.0.1:0 --vmc 127.0.0.1:$vmc_port --loop --duration "$seconds" --wait-clients 8 ${LIVE_LOAD_FLAGS:-}
   pids=
+  export KIIP_CLIENT_TIMEOUT_S=$((seconds + 120))
   for c in 1 2 3 4 5 6 7 8; do
     node "$js/foxglove_client.mjs" all "ws://127.0.0.1:$PORT/" >client$c.json &
     pids="$pids $!"
