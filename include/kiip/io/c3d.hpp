@@ -7,7 +7,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
+#include <cstdio>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -73,18 +74,38 @@ class C3dStreamReader {
   /// Allocation-free after construction.
   bool next(std::span<Vec3d> positions_in_file_units, std::span<bool> valid);
 
+  /// \brief Reads the next frame as flat coordinates: point i at xyz[3 i .. 3 i + 2], in
+  /// info().units, NaN where missing (the layout of MarkerTrajectories::xyz).
+  /// \param xyz  3 * info().points entries
+  /// \return false at the end (xyz untouched). Truncated data fail through kiip::fail.
+  /// Allocation-free after construction; the file is read in blocks of many frames.
+  bool next(std::span<double> xyz);
+
+  /// Positions the reader so that the next call to next() reads frame `index`
+  /// (<= info().frames). Allocation-free.
+  void seekFrame(std::size_t index);
+
   /// Index (0-based) of the frame the next call to next() reads.
   [[nodiscard]] std::size_t frameIndex() const noexcept { return frame_; }
 
  private:
+  struct FileCloser {
+    void operator()(std::FILE* f) const noexcept { std::fclose(f); }
+  };
+  /// The bytes of frame frame_, reading the next block when the buffer is used up.
+  const std::uint8_t* frameBytes();
+
   std::string path_;
-  std::ifstream in_;
+  std::unique_ptr<std::FILE, FileCloser> file_;
   C3dInfo info_;
   C3dParameters parameters_;
   detail::C3dFrameFormat format_;
   std::uint64_t data_offset_ = 0;
   std::size_t frame_ = 0;
-  std::vector<std::uint8_t> buffer_;  // one frame
+  std::vector<std::uint8_t> buffer_;  // a block of whole frames
+  std::size_t buffer_first_ = 0;      // the frame at buffer_[0]
+  std::size_t buffer_frames_ = 0;     // frames held in buffer_
+  std::vector<double> scratch_;       // one decoded frame, for next(positions, valid)
 };
 
 /// \brief Encodes trajectories as an Intel float C3D file image.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -639,6 +640,122 @@ BOOST_AUTO_TEST_CASE(stream_reader_matches_the_whole_file_reader_and_does_not_al
 
 // ---------------------------------------------------------------------------------------
 // Hostile input: each fault gives a kiip::Error whose message names it.
+
+// The readers decode a frame at a time with one loop per format (decodeC3dFrame); it must
+// agree bit for bit with the point-by-point rule (decodeC3dPoint) on any bytes at all:
+// random words, and words chosen to hit the edges (NaN, infinities, zero, residual
+// signs, 32768 and 65535 as float residuals, subnormals, DEC reserved operands).
+BOOST_AUTO_TEST_CASE(frame_decoder_agrees_with_the_point_decoder_on_any_bytes) {
+  using kiip::io::C3dProcessor;
+  using kiip::io::detail::C3dFrameFormat;
+  std::mt19937 rng(13);
+  const std::uint32_t edges[] = {0x00000000u, 0x80000000u, 0x7F800000u, 0xFF800000u, 0x7FC00000u,
+                                 0x00000001u, 0x3F800000u, 0xBF800000u, 0x47000000u, 0x477FFF00u,
+                                 0x46FFFE00u, 0x00008000u, 0x0000FFFFu, 0x00800000u};
+  for (const C3dProcessor proc : {C3dProcessor::Intel, C3dProcessor::Dec, C3dProcessor::Mips})
+    for (const bool is_float : {true, false})
+      for (const bool keep_zero : {false, true}) {
+        BOOST_TEST_CONTEXT(kiip::io::c3dProcessorName(proc) << (is_float ? " float" : " int")
+                                                            << (keep_zero ? " keep-zero" : "")) {
+          C3dFrameFormat fmt;
+          fmt.processor = proc;
+          fmt.is_float = is_float;
+          fmt.scale = 0.37;
+          fmt.points = 257;
+          fmt.keep_zero_points = keep_zero;
+          for (int round = 0; round < 40; ++round) {
+            std::vector<std::uint8_t> frame(fmt.frameBytes());
+            for (std::size_t w = 0; w + 4 <= frame.size(); w += 4) {
+              std::uint32_t v = static_cast<std::uint32_t>(rng());
+              const std::uint32_t pick = rng() % 4;
+              if (pick == 0) v = edges[rng() % std::size(edges)];
+              if (pick == 1) v = 0;  // all-zero points happen often in real files
+              if (rng() % 2 == 0) v = (v >> 24) | ((v >> 8) & 0xFF00u) | ((v << 8) & 0xFF0000u) | (v << 24);
+              std::memcpy(frame.data() + w, &v, 4);
+            }
+            std::vector<double> whole(fmt.points * 3, 1.0);
+            const std::size_t valid = kiip::io::detail::decodeC3dFrame(fmt, frame.data(), whole.data());
+            std::size_t expected_valid = 0;
+            for (std::size_t i = 0; i < fmt.points; ++i) {
+              double xyz[3] = {2.0, 2.0, 2.0};
+              const bool ok = kiip::io::detail::decodeC3dPoint(fmt, frame.data(), i, xyz);
+              expected_valid += ok ? 1 : 0;
+              for (int a = 0; a < 3; ++a) {
+                const double got = whole[3 * i + static_cast<std::size_t>(a)];
+                BOOST_TEST_REQUIRE((std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(xyz[a]) ||
+                                    (std::isnan(got) && std::isnan(xyz[a]))));
+              }
+              BOOST_TEST_REQUIRE(ok == !std::isnan(whole[3 * i]));
+            }
+            BOOST_TEST_REQUIRE(valid == expected_valid);
+          }
+        }
+      }
+}
+
+// The stream reader's flat next() reads the file in blocks of many frames; across block
+// ends, after seekFrame (backwards and forwards) and at the end it must give what the
+// whole-file reader gives, without allocating.
+BOOST_AUTO_TEST_CASE(stream_reader_blocks_and_seeks_match_the_whole_file_reader) {
+  Spec s;
+  s.labels.clear();
+  for (int m = 0; m < 300; ++m) {
+    std::string label(1, 'M');
+    label += std::to_string(m);
+    s.labels.push_back(label);
+  }
+  s.frames = 2000;  // 300 points x 16 bytes: 54 frames per 256 KiB block, 38 blocks
+  s.analog_channels = 1;
+  s.analog_per_frame = 2;
+  s.sample = [](std::size_t f, std::size_t m) {
+    return Sample{static_cast<double>(f) + 0.25, static_cast<double>(m), 1.5, (f * 7 + m) % 11 == 0 ? -1 : 0};
+  };
+  const Bytes bytes = build(s);
+  const std::string path = tempPath("stream_blocks.c3d");
+  {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+  const auto whole = parseC3d(bytes);
+  const std::vector<double>& ref = whole.trajectories.xyz;
+  kiip::io::C3dStreamReader reader(path);
+  const std::size_t n = reader.info().points * 3;
+  std::vector<double> xyz(n);
+  const auto same_as = [&](std::size_t f) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = ref[f * n + i];
+      if (!(xyz[i] == r || (std::isnan(xyz[i]) && std::isnan(r)))) return false;
+    }
+    return true;
+  };
+  long long allocations = 0;
+  std::size_t f = 0;
+  for (;; ++f) {
+    const kiip::test::AllocationCounter counter;
+    const bool more = reader.next(std::span<double>(xyz));
+    allocations += counter.count();
+    if (!more) break;
+    BOOST_TEST_REQUIRE(same_as(f));
+  }
+  BOOST_TEST(f == 2000u);
+  for (const std::size_t at : {1999u, 0u, 53u, 54u, 1000u, 1u, 1080u}) {
+    const kiip::test::AllocationCounter counter;
+    reader.seekFrame(at);
+    const bool more = reader.next(std::span<double>(xyz));
+    allocations += counter.count();
+    BOOST_TEST_REQUIRE(more);
+    BOOST_TEST_REQUIRE(same_as(at));
+    BOOST_TEST(reader.frameIndex() == at + 1);
+  }
+  BOOST_TEST(allocations == 0);
+  reader.seekFrame(2000);
+  BOOST_TEST(!reader.next(std::span<double>(xyz)));
+  BOOST_CHECK_THROW(reader.seekFrame(2001), kiip::Error);
+  std::vector<double> wrong(n - 1);
+  reader.seekFrame(0);
+  BOOST_CHECK_THROW(reader.next(std::span<double>(wrong)), kiip::Error);
+  std::filesystem::remove(path);
+}
 
 BOOST_AUTO_TEST_CASE(hostile_inputs_fail_with_clear_messages) {
   Spec s;

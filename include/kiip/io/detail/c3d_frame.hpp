@@ -4,9 +4,11 @@
 // analog samples that follow each frame's points (skipped, never decoded).
 #pragma once
 
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "kiip/core/types.hpp"
@@ -52,6 +54,95 @@ inline bool decodeC3dPoint(const C3dFrameFormat& fmt, const std::uint8_t* frame,
   if (valid && !fmt.keep_zero_points && xyz[0] == 0.0 && xyz[1] == 0.0 && xyz[2] == 0.0) valid = false;
   if (!valid) xyz[0] = xyz[1] = xyz[2] = std::numeric_limits<double>::quiet_NaN();
   return valid;
+}
+
+namespace c3d_frame_impl {
+
+/// Whether a decoded point is valid by the rules of decodeC3dPoint, given its residual test.
+inline bool acceptPoint(bool residual_ok, double x, double y, double z, bool keep_zero) noexcept {
+  // x - x is 0 for finite x and NaN for an infinity or NaN: one test for all three axes.
+  const bool finite = (x - x) + (y - y) + (z - z) == 0.0;
+  const bool zero = x == 0.0 && y == 0.0 && z == 0.0;
+  return residual_ok && finite && (keep_zero || !zero);
+}
+
+/// The four IEEE singles of a float point, from little-endian (Intel) or big-endian
+/// (MIPS) bytes.
+template <bool BigEndian>
+inline void loadFloats4(const std::uint8_t* p, float (&v)[4]) noexcept {
+  std::uint32_t bits[4];
+  std::memcpy(bits, p, 16);
+  for (std::uint32_t& b : bits) {
+    if constexpr (BigEndian != (std::endian::native == std::endian::big)) {
+      b = ((b & 0xFFu) << 24) | ((b & 0xFF00u) << 8) | ((b >> 8) & 0xFF00u) | (b >> 24);
+    }
+  }
+  std::memcpy(v, bits, 16);
+}
+
+template <bool BigEndian>
+inline std::size_t decodeIeeeFloatFrame(const std::uint8_t* frame, std::size_t points,
+                                        bool keep_zero, double* xyz) noexcept {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  std::size_t valid_count = 0;
+  for (std::size_t i = 0; i < points; ++i, frame += 16, xyz += 3) {
+    float v[4];
+    loadFloats4<BigEndian>(frame, v);
+    const double x = v[0], y = v[1], z = v[2], residual = v[3];
+    const bool valid = acceptPoint(residual >= 0.0 && residual < 32768.0, x, y, z, keep_zero);
+    xyz[0] = valid ? x : nan;
+    xyz[1] = valid ? y : nan;
+    xyz[2] = valid ? z : nan;
+    valid_count += valid ? 1 : 0;
+  }
+  return valid_count;
+}
+
+template <C3dProcessor P>
+inline std::size_t decodeIntFrame(const std::uint8_t* frame, std::size_t points, double scale,
+                                  bool keep_zero, double* xyz) noexcept {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  std::size_t valid_count = 0;
+  for (std::size_t i = 0; i < points; ++i, frame += 8, xyz += 3) {
+    const double x = static_cast<double>(loadI16(frame, P)) * scale;
+    const double y = static_cast<double>(loadI16(frame + 2, P)) * scale;
+    const double z = static_cast<double>(loadI16(frame + 4, P)) * scale;
+    const bool valid = acceptPoint(loadI16(frame + 6, P) >= 0, x, y, z, keep_zero);
+    xyz[0] = valid ? x : nan;
+    xyz[1] = valid ? y : nan;
+    xyz[2] = valid ? z : nan;
+    valid_count += valid ? 1 : 0;
+  }
+  return valid_count;
+}
+
+}  // namespace c3d_frame_impl
+
+/// Decodes every point of the frame starting at `frame` into xyz[0 .. 3 * fmt.points)
+/// (file units), exactly as decodeC3dPoint does point by point, and returns how many are
+/// valid. One loop per format, chosen once per frame rather than once per coordinate: the
+/// readers' hot path. Frame path: noexcept, no allocation; the caller guarantees `frame`
+/// holds fmt.frameBytes() bytes.
+inline std::size_t decodeC3dFrame(const C3dFrameFormat& fmt, const std::uint8_t* frame,
+                                  double* xyz) noexcept {
+  using namespace c3d_frame_impl;
+  const bool keep = fmt.keep_zero_points;
+  if (fmt.is_float) {
+    switch (fmt.processor) {
+      case C3dProcessor::Intel: return decodeIeeeFloatFrame<false>(frame, fmt.points, keep, xyz);
+      case C3dProcessor::Mips: return decodeIeeeFloatFrame<true>(frame, fmt.points, keep, xyz);
+      case C3dProcessor::Dec: break;  // VAX floats: rare, decoded point by point
+    }
+  } else {
+    switch (fmt.processor) {
+      case C3dProcessor::Intel: return decodeIntFrame<C3dProcessor::Intel>(frame, fmt.points, fmt.scale, keep, xyz);
+      case C3dProcessor::Dec: return decodeIntFrame<C3dProcessor::Dec>(frame, fmt.points, fmt.scale, keep, xyz);
+      case C3dProcessor::Mips: return decodeIntFrame<C3dProcessor::Mips>(frame, fmt.points, fmt.scale, keep, xyz);
+    }
+  }
+  std::size_t valid_count = 0;
+  for (std::size_t i = 0; i < fmt.points; ++i) valid_count += decodeC3dPoint(fmt, frame, i, xyz + 3 * i) ? 1 : 0;
+  return valid_count;
 }
 
 }  // namespace kiip::io::detail

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
+#include <cstdio>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -203,11 +203,11 @@ inline std::vector<std::uint8_t> encodeC3d(const MarkerTrajectories& t) {
 
 inline void writeC3d(const std::string& path, const MarkerTrajectories& trajectories) {
   const std::vector<std::uint8_t> bytes = encodeC3d(trajectories);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) detail::c3dFail(path, "cannot open for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) detail::c3dFail(path, "write failed");
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  if (out == nullptr) detail::c3dFail(path, "cannot open for writing");
+  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size();
+  const bool closed = std::fclose(out) == 0;
+  if (!wrote || !closed) detail::c3dFail(path, "write failed");
 }
 
 }  // namespace kiip::io

@@ -17,6 +17,16 @@ inline std::string readTextFile(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) fail("cannot open '" + path + "' for reading");
   std::string text;
+  // One read of the whole file when its size is known (no regrowing copies of a large
+  // file); then blocks until the end, for pipes or a file that grew meanwhile.
+  if (std::fseek(file, 0, SEEK_END) == 0) {
+    const long size = std::ftell(file);
+    std::rewind(file);
+    if (size > 0) {
+      text.resize(static_cast<std::size_t>(size));
+      text.resize(std::fread(text.data(), 1, text.size(), file));
+    }
+  }
   char buffer[1 << 16];
   for (;;) {
     const std::size_t got = std::fread(buffer, 1, sizeof buffer, file);

@@ -5,10 +5,13 @@
 // round-trip formatting, and errors that name "file:line", built only when they happen.
 #pragma once
 
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -51,8 +54,18 @@ class LineCursor {
   bool next(std::string_view& line) noexcept {
     if (at_ >= text_.size()) return false;
     const std::size_t start = at_;
-    std::size_t end = start;
-    while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+    // The line feed by memchr, then any carriage return before it: two vectorised scans
+    // instead of a byte-by-byte loop (text readers spend most of their time here).
+    // The next line feed is remembered, so text with lone CR endings is scanned once.
+    const char* const base = text_.data();
+    if (next_lf_ < start || !lf_found_) {
+      lf_found_ = true;
+      const void* lf = std::memchr(base + start, '\n', text_.size() - start);
+      next_lf_ = lf != nullptr ? static_cast<std::size_t>(static_cast<const char*>(lf) - base) : text_.size();
+    }
+    std::size_t end = next_lf_;
+    if (const void* cr = std::memchr(base + start, '\r', end - start); cr != nullptr)
+      end = static_cast<std::size_t>(static_cast<const char*>(cr) - base);
     at_ = end;
     if (at_ < text_.size() && text_[at_] == '\r') ++at_;
     if (at_ < text_.size() && text_[at_] == '\n' && (at_ == end || text_[at_ - 1] == '\r')) ++at_;
@@ -68,6 +81,8 @@ class LineCursor {
   std::string_view text_;
   std::size_t at_ = 0;
   std::size_t number_ = 0;
+  bool lf_found_ = false;
+  std::size_t next_lf_ = 0;  // the first '\n' at or after it was searched from (or the end)
 };
 
 /// Cuts the first blank-separated word off the front of `rest` into `word`. False, with
@@ -169,12 +184,107 @@ inline void splitTabs(std::string_view line, std::vector<std::string_view>& cell
   }
 }
 
+/// If p[0..8) are eight ASCII digits, their value (SWAR, little-endian only) and true.
+inline bool takeEightDigits(const char* p, std::uint64_t& value) noexcept {
+  if constexpr (std::endian::native != std::endian::little) {
+    return false;
+  } else {
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, 8);
+    // Every byte 0x30..0x39: its high nibble 3, and adding 6 does not carry into it.
+    if ((((v & 0xF0F0F0F0F0F0F0F0u) | (((v + 0x0606060606060606u) & 0xF0F0F0F0F0F0F0F0u) >> 4)) !=
+         0x3333333333333333u))
+      return false;
+    v = ((v & 0x0F0F0F0F0F0F0F0Fu) * 2561u) >> 8;
+    v = ((v & 0x00FF00FF00FF00FFu) * 6553601u) >> 16;
+    value = ((v & 0x0000FFFF0000FFFFu) * 42949672960001u) >> 32;
+    return true;
+  }
+}
+
+/// The common case of a decimal without exponent, `-?digits[.digits]` with at most 19
+/// significant digits, converted exactly (correctly rounded, as from_chars does) without
+/// from_chars: true and `value` set, or false for anything else (the caller falls back).
+/// Exact by construction: the digits form an integer m < 2^64 and the value is
+/// m / 10^k. Within 2^53 and k <= 22 both are exact doubles and one division rounds
+/// correctly (Clinger's fast path). Past 2^53 (the 17-digit numbers of shortest
+/// round-trip output), on x86 where long double is the x87 64-bit-significand format: m and 10^k (k <= 27)
+/// are exact in it, the quotient is correctly rounded to 64 bits, and rounding that to
+/// double is correct unless it lies next to a halfway point between two doubles
+/// (its 11 low bits near 0x400), which is left to from_chars.
+inline bool parsePlainDecimal(std::string_view s, double& value) noexcept {
+  const char* p = s.data();
+  const char* const end = p + s.size();
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  std::uint64_t m = 0;
+  int digits = 0, fraction = 0;
+  bool any = false, point = false;
+  for (; p != end; ++p) {
+    const char c = *p;
+    // Eight digits at a time once the first significant digit is in (the long tails of
+    // round-trip output), while they keep m within 19 digits.
+    if (point && m != 0 && digits <= 11 && end - p >= 8) {
+      std::uint64_t eight = 0;
+      if (takeEightDigits(p, eight)) {
+        m = m * 100000000u + eight;
+        digits += 8;
+        fraction += 8;
+        p += 7;
+        continue;
+      }
+    }
+    if (c >= '0' && c <= '9') {
+      any = true;
+      if (m != 0 || c != '0') {
+        if (++digits > 19) return false;
+      }
+      m = m * 10 + static_cast<std::uint64_t>(c - '0');
+      if (point) ++fraction;
+    } else if (c == '.' && !point) {
+      point = true;
+    } else {
+      return false;  // an exponent, inf, nan, a second point, junk: from_chars decides
+    }
+  }
+  if (!any) return false;
+  static constexpr double pow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                     1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                     1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  double v = 0.0;
+  if (m <= (std::uint64_t{1} << 53) && fraction <= 22) {
+    v = static_cast<double>(m) / pow10[fraction];
+#if defined(__x86_64__) || defined(__i386__)
+  } else if constexpr (std::numeric_limits<long double>::digits == 64) {
+    if (fraction > 27) return false;
+    // Exact: 10^k = 2^k 5^k and 5^27 < 2^64.
+    static constexpr long double pow10_extended[] = {
+        1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
+        1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
+        1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+    const long double q = static_cast<long double>(m) / pow10_extended[fraction];
+    // The x87 extended format: the 64-bit significand is the first 8 bytes (little-endian).
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &q, sizeof bits);
+    const std::uint64_t low = bits & 0x7FFu;
+    if (low >= 0x3FFu && low <= 0x401u) return false;
+    v = static_cast<double>(q);
+#endif
+  } else {
+    return false;
+  }
+  value = negative ? -v : v;
+  return true;
+}
+
 /// Parses all of `s` (already trimmed) as a double, accepting an optional leading '+',
 /// ".5"-style numbers, and "nan"/"inf" (callers decide whether those are allowed).
 /// Locale-independent. False if anything is left over or the value is out of range.
+/// Plain decimals take parsePlainDecimal's exact fast path, everything else from_chars.
 inline bool parseDouble(std::string_view s, double& value) noexcept {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty() || s.front() == '+' || s.front() == ' ') return false;
+  if (parsePlainDecimal(s, value)) return true;
   const char* first = s.data();
   const char* last = first + s.size();
   const auto [end, ec] = std::from_chars(first, last, value);
