@@ -288,7 +288,8 @@ inline MarkerTrajectories readTrc(const std::string& path, TrcHeader* header = n
 /// Writes `trajectories` as TRC text that parseTrc reads back exactly: labels, rate, first
 /// frame, units and every finite sample (numbers are printed in their shortest round-trip
 /// form). A marker with any non-finite sample in a frame is written as three empty cells
-/// and reads back fully missing.
+/// and reads back fully missing; a row whose last marker is missing ends with one more tab,
+/// because OpenSim's reader drops a line's final empty cell.
 ///
 /// Layout (OpenSim's): the three header lines, `Frame# Time` with each label followed by
 /// two empty cells, `X1 Y1 Z1 ...`, a blank line, then one line per frame with Time =
@@ -362,6 +363,10 @@ inline std::string encodeTrc(const MarkerTrajectories& trajectories,
         if (valid) appendNumber(out, p[a]);
       }
     }
+    // OpenSim's tokenizer (FileAdapter::tokenize) keeps every empty cell but the last one
+    // of a line: a row ending in a missing marker gets one more tab, so that it still
+    // counts 2 + 3 x markers cells there (TRCFileAdapter's RowLengthMismatch otherwise).
+    if (out.back() == '\t') out += '\t';
     out += '\n';
   }
   return out;

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -158,6 +159,73 @@ BOOST_AUTO_TEST_CASE(a_marker_with_one_bad_sample_is_missing) {
   BOOST_TEST(!back.valid(0, 0));
   BOOST_TEST(std::isnan(back.point(0, 0).x()));
   BOOST_TEST(back.point(0, 1).z() == 6.0);
+}
+
+// OpenSim 4's FileAdapter::tokenize: a cell per delimiter, empty ones kept, except that the
+// piece after a line's last delimiter is kept only when it is not empty; cells trimmed.
+std::vector<std::string> openSimTokenize(const std::string& line) {
+  std::vector<std::string> tokens;
+  std::size_t start = 0, end = 0;
+  auto trimmed = [](std::string s) {
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
+    while (!s.empty() && s.front() == ' ') s.erase(s.begin());
+    return s;
+  };
+  while ((end = line.find_first_of('\t', start)) != std::string::npos) {
+    tokens.push_back(trimmed(line.substr(start, end - start)));
+    start = end + 1;
+  }
+  if (line.size() > start) tokens.push_back(trimmed(line.substr(start)));
+  return tokens;
+}
+
+// TRCFileAdapter::extendRead's checks: the label line (Frame#, Time, then the labels with
+// empty cells removed) names NumMarkers markers, and every data row has 2 + 3 x NumMarkers
+// cells (RowLengthMismatch otherwise); a marker with an empty cell is NaN.
+std::string openSimRowCheck(const std::string& text, std::size_t markers) {
+  std::vector<std::string> lines;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t nl = text.find('\n', at);
+    lines.push_back(text.substr(at, nl - at));
+    at = nl == std::string::npos ? text.size() : nl + 1;
+  }
+  if (lines.size() < 5) return "too few lines";
+  std::vector<std::string> labels = openSimTokenize(lines[3]);
+  labels.erase(labels.begin(), labels.begin() + 2);
+  std::erase_if(labels, [](const std::string& s) { return s.empty(); });
+  if (labels.size() != markers) return "IncorrectNumMarkerLabels";
+  for (std::size_t i = 5; i < lines.size(); ++i) {
+    const std::vector<std::string> row = openSimTokenize(lines[i]);
+    if (row.empty()) continue;
+    if (row.size() != 2 + 3 * markers)
+      return "RowLengthMismatch on line " + std::to_string(i + 1) + ": " +
+             std::to_string(row.size()) + " cells";
+  }
+  return "ok";
+}
+
+BOOST_AUTO_TEST_CASE(rows_read_by_opensim_whichever_marker_is_missing) {
+  MarkerTrajectories t;
+  t.rate = 100.0;
+  t.labels = {"A", "B", "C"};
+  t.resize(8);
+  // Every pattern of missing markers, including the last one and all of them.
+  for (std::size_t f = 0; f < 8; ++f)
+    for (std::size_t m = 0; m < 3; ++m)
+      if ((f >> m & 1U) == 0U) t.setPoint(f, m, {1.0 + static_cast<double>(m), 2.0, 3.0 * static_cast<double>(f)});
+  const std::string text = kiip::io::encodeTrc(t, "gaps.trc");
+  BOOST_TEST(openSimRowCheck(text, 3) == "ok");
+  // The old layout (no extra tab) is what OpenSim rejects: the check can fail.
+  std::string old = text;
+  for (std::size_t p = old.find("\t\t\t\t\n"); p != std::string::npos;
+       p = old.find("\t\t\t\t\n", p))
+    old.erase(p, 1);
+  BOOST_TEST(openSimRowCheck(old, 3).rfind("RowLengthMismatch", 0) == 0u);
+  const MarkerTrajectories back = kiip::io::parseTrc(text, "gaps.trc");
+  BOOST_REQUIRE_EQUAL(back.xyz.size(), t.xyz.size());
+  for (std::size_t f = 0; f < 8; ++f)
+    for (std::size_t m = 0; m < 3; ++m) BOOST_TEST(back.valid(f, m) == t.valid(f, m));
 }
 
 BOOST_AUTO_TEST_CASE(file_round_trip) {
