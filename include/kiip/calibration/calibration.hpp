@@ -44,6 +44,13 @@ struct Calibration {
   /// Typical (median) RMS residual of each limb's rigid fit over the gym motion, metres.
   /// The per-frame solve flags a limb whose residual is far above it.
   std::array<S, limbCount> typicalResidual{};
+  /// False for a joint no calibration trial moved (calibrateTrials): its centre is only the
+  /// prior, so the solver reports it NotCalculated in every frame instead of guessing.
+  std::array<bool, jointCount> jointCalibrated = [] {
+    std::array<bool, jointCount> all{};
+    all.fill(true);
+    return all;
+  }();
 
   /// The same calibration in another scalar type.
   template <class NewS>
@@ -55,6 +62,7 @@ struct Calibration {
       out.jointInParent[j] = jointInParent[j].template cast<NewS>();
       out.jointInChild[j] = jointInChild[j].template cast<NewS>();
       out.boneLength[j] = static_cast<NewS>(boneLength[j]);
+      out.jointCalibrated[j] = jointCalibrated[j];
     }
     for (std::size_t l = 0; l < limbCount; ++l) {
       out.anatomicalFrame[l] = anatomicalFrame[l].template cast<NewS>();

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <string_view>
 
+#include "kiip/core/types.hpp"
 #include "kiip/topology/traits.hpp"
 
 namespace kiip {
@@ -19,6 +21,12 @@ enum class JointWarning : std::uint8_t {
   Unmoved,       ///< (almost) no relative motion: the centre is the prior
   OneAxis,       ///< a hinge motion: the centre is fixed along its axis by the prior
   Weak,          ///< determined, but poorly conditioned: the centre may be off by millimetres
+  /// calibrateTrials: the centre's measured uncertainty is above the warning level
+  /// (QualityOptions::uncertaintyWarnMm); the message gives it in millimetres.
+  Uncertain,
+  /// calibrateTrials: no trial moved this joint; it is left uncalibrated (NotCalculated in
+  /// every solve), never guessed.
+  NotCalibrated,
 };
 
 struct JointReport {
@@ -30,6 +38,18 @@ struct JointReport {
   double rangeOfMotionDeg = 0.0;  ///< largest rotation between the limbs seen, from the base pose
   double leastAxisMotionDeg = 0.0;  ///< RMS motion about the least-moved axis
   JointWarning warning = JointWarning::None;
+  // Filled by calibrateTrials (kiip/calibration/trials.hpp); calibrate() leaves them 0.
+  /// One-sigma radius of the centre (delete-one-block jackknife plus the normal equations'
+  /// own covariance), millimetres; for a hinge it includes the placement along the axis.
+  double uncertaintyMm = 0.0;
+  /// One sigma along the least-moved axis of the unconstrained (rank-6) solution: what
+  /// decides the hinge case.
+  double axisUncertaintyMm = 0.0;
+  bool hinge = false;       ///< solved as a hinge, its centre placed along the axis
+  bool calibrated = true;   ///< false: no trial moved it (NotCalibrated)
+  std::uint64_t trials = 0; ///< bit t set: trial t was used for this joint
+  /// The least-moved axis (a hinge's axis), unit, in template (base-pose world) coordinates.
+  Vec3d axis = Vec3d::Zero();
 };
 
 struct LimbReport {
@@ -87,6 +107,19 @@ std::size_t describeWarning(const CalibrationReport<Topology>& report, std::size
                               "%.*s: weakly determined (least-moved axis %.1f deg RMS); move "
                               "it more",
                               n, name.data(), r.leastAxisMotionDeg);
+      break;
+    case JointWarning::Uncertain:
+      written = std::snprintf(out, capacity,
+                              "%.*s: centre uncertain by %.1f mm (1 sigma%s); move it more, "
+                              "in more directions",
+                              n, name.data(), r.uncertaintyMm,
+                              r.hinge ? ", hinge: placed along its axis" : "");
+      break;
+    case JointWarning::NotCalibrated:
+      written = std::snprintf(out, capacity,
+                              "%.*s: no trial moved it (largest range %.0f deg); left "
+                              "uncalibrated, never solved",
+                              n, name.data(), r.rangeOfMotionDeg);
       break;
   }
   if (written < 0) return 0;

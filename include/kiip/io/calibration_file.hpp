@@ -97,6 +97,7 @@ constexpr std::string_view scalarName() noexcept {
 /// markers 62
 /// marker <limb> <n> x y z              # markerTemplate of the limb's n-th marker (1-based)
 /// joint <name> parent x y z child x y z bone b   # jointInParent, jointInChild, boneLength
+///                                      # (+ " uncalibrated": jointCalibrated false)
 /// limb <name> length l residual r frame xx xy xz yx yy yz zx zy zz
 ///                                      # limbLength, typicalResidual, anatomicalFrame
 ///                                      # (its x, y and z columns, each as 3 numbers)
@@ -177,6 +178,7 @@ std::string encodeCalibration(const Calibration<S, Topology>& calibration,
     vec(c.jointInChild[j]);
     out += " bone";
     num(c.boneLength[j]);
+    if (!c.jointCalibrated[j]) out += " uncalibrated";
     out += '\n';
   }
   out += "# limb <name> length l residual r frame <x axis> <y axis> <z axis>\n";
@@ -352,7 +354,10 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         have_marker[m] = 1;
         c.markerTemplate[m] = vec(3);
       } else if (key == "joint") {
-        sized(12, "joint <name> parent x y z child x y z bone b");
+        // An optional 13th token marks a joint no trial moved (calibrateTrials).
+        const bool uncalibrated = tokens.size() == 13 && tokens[12] == "uncalibrated";
+        if (uncalibrated) tokens.pop_back();
+        sized(12, "joint <name> parent x y z child x y z bone b [uncalibrated]");
         const auto joint = T::findJoint(tokens[1]);
         if (!joint) failAt(name, at, "unknown joint " + quoted(tokens[1]));
         const auto j = static_cast<std::size_t>(*joint);
@@ -365,6 +370,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         c.jointInParent[j] = vec(3);
         c.jointInChild[j] = vec(7);
         c.boneLength[j] = number(tokens[11]);
+        c.jointCalibrated[j] = !uncalibrated;
       } else {
         sized(16, "limb <name> length l residual r frame <9 numbers>");
         const auto limb = T::findLimb(tokens[1]);

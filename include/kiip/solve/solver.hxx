@@ -224,6 +224,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     const auto j = static_cast<std::size_t>(joint_index);
     const auto p = static_cast<std::size_t>(Traits::jointParent[j]);
     const auto l = static_cast<std::size_t>(Traits::jointChild[j]);
+    if (!calibration_.jointCalibrated[j]) continue;  // never guessed: NotCalculated
     Vec3<S> sum = Vec3<S>::Zero();
     S total = S(0);
     int estimates = 0;
