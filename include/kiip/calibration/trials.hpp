@@ -23,7 +23,8 @@
 #include "kiip/calibration/joint_uncertainty.hpp"
 #include "kiip/calibration/report.hpp"
 #include "kiip/core/status.hpp"
-#include "kiip/solve/limb_points.hpp"
+#include "kiip/fit/detail/all_limb_fits.hpp"
+#include "kiip/fit/limb_points.hpp"
 
 namespace kiip {
 
@@ -170,7 +171,7 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     work.markerTemplate[m] = base_pose.markers[m].position.template cast<double>();
   std::array<RigidFit<double>, L> fits;
   LimbPointsOf<double, Topology> points;
-  AllLimbFits<Rotation, double, Topology> fitter;
+  detail::AllLimbFits<Rotation, double, Topology> fitter;
   fitter.setTemplates(work.markerTemplate);
   fitter.fit(base_pose, work.markerTemplate, fits);
   for (std::size_t l = 0; l < L; ++l) {
@@ -226,7 +227,7 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     for (std::size_t m = 0; m < M; ++m)
       if (seen[m] > 0) refined[m] = sum[m] / seen[m];
     for (std::size_t l = 0; l < L; ++l) {
-      gatherLimbPoints<Topology, double>(l, base_pose, refined, points);
+      gatherLimbPoints<Topology, double>(T{}, l, base_pose, refined, points);
       RigidFit<double> to_base;
       if (!Rotation::fit(points, to_base)) continue;
       for (int i = 0; i < T::limbMarkers[l]; ++i) {

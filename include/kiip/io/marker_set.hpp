@@ -42,9 +42,9 @@ struct MarkerSet {
   /// the first limb with the wrong number of labels, an empty label or a label given twice;
   /// else Ok. noexcept and allocation-free.
   [[nodiscard]] Status check() const noexcept {
-    for (std::size_t l = 0; l < limbCount; ++l) {
-      const std::string_view limb = Traits::limbName(l);
-      const auto expected = static_cast<std::size_t>(Traits::limbMarkers[l]);
+    for (std::size_t l = 0; l < topology.limbCount; ++l) {
+      const std::string_view limb = topology.limbName(l);
+      const auto expected = static_cast<std::size_t>(topology.limbMarkers[l]);
       if (labels[l].size() != expected)
         return Status::formatted(StatusCode::InvalidInput,
                                  "marker set: limb '%.*s' has %zu labels, the topology %zu",

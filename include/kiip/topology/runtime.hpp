@@ -163,7 +163,22 @@ namespace detail {
 template <class... Args>
 TopologyCheck topologyProblem(int limb, int joint, const char* format, Args... args) noexcept {
   char reason[Status::kCapacity];
+  // `format` is always one of this file's literals, passed through this one helper.
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wformat-security"
+#pragma clang diagnostic ignored "-Wformat-nonliteral"
+#elif defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-security"
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+#endif
   std::snprintf(reason, sizeof reason, format, args...);
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#elif defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
   return {Status(StatusCode::InvalidInput, reason), limb, joint};
 }
 
