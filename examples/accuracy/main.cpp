@@ -57,6 +57,8 @@ const char* warningName(JointWarning w) {
     case JointWarning::Unmoved: return "unmoved";
     case JointWarning::OneAxis: return "one axis";
     case JointWarning::Weak: return "weak";
+    case JointWarning::Uncertain: return "uncertain";
+    case JointWarning::NotCalibrated: return "not calibrated";
   }
   return "?";
 }
