@@ -30,6 +30,7 @@ STAGE_ORDER = [
     "io",           # file formats and readers
     "retarget",
     "runtime",      # triple buffer, async runner
+    "stream",       # live protocol encoders (OSC, VMC, Foxglove): below the pipeline, used by the tool
     "pipeline",     # Kiip<> (pipeline.hpp and pipeline/)
     "synth",        # the synthetic actor, a reader of its own, above the pipeline
     "umbrella",     # kiip.hpp: everything
