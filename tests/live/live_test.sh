@@ -112,7 +112,9 @@ vmc)
     n=$(grep -c '/VMC/Ext/T' dump.txt)
     bones=$(grep -c '/VMC/Ext/Bone/Pos' dump.txt)
     echo "oscdump: $n /VMC/Ext/T messages, $bones /VMC/Ext/Bone/Pos in 2 s"
-    [ "$n" -ge 470 ] && [ "$n" -le 490 ] || die "oscdump saw $n frames in 2 s at 240 Hz"
+    # --duration counts from the first frame served, oscdump from before kiip starts: the
+    # count says the bundles arrive (the rate is asserted above to 1 %), within 5 % of 480.
+    [ "$n" -ge 456 ] && [ "$n" -le 504 ] || die "oscdump saw $n frames in 2 s at 240 Hz"
     grep -q '/VMC/Ext/Bone/Pos sfffffff "LeftUpperArm"' dump.txt || die "oscdump: no LeftUpperArm bone"
   fi
   ;;
