@@ -115,6 +115,30 @@ inline double parseNumber(std::string_view what, std::string_view text) {
   return value;
 }
 
+/// A --gym START:END range in seconds (kiip solve and kiip live take the same frames).
+struct GymRange {
+  double start = 0.0;
+  double end = 0.0;
+};
+
+inline GymRange parseGymRange(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos)
+    throw UsageError("--gym: expected START:END in seconds, found '" + text + "'");
+  GymRange r;
+  r.start = parseNumber("--gym START", std::string_view(text).substr(0, colon));
+  r.end = parseNumber("--gym END", std::string_view(text).substr(colon + 1));
+  if (r.start < 0.0) throw UsageError("--gym: START must not be negative");
+  if (!(r.end > r.start)) throw UsageError("--gym: END must be after START");
+  return r;
+}
+
+/// First frame index whose time (index / rate) is at or after `seconds`.
+inline std::size_t firstFrameAt(double seconds, double rate) {
+  const double k = std::ceil(seconds * rate - 1e-9);
+  return k <= 0.0 ? 0 : static_cast<std::size_t>(k);
+}
+
 /// A whole argument as a non-negative integer, else UsageError naming the option.
 inline std::uint64_t parseUnsigned(std::string_view what, std::string_view text) {
   std::uint64_t value = 0;

@@ -166,28 +166,6 @@ class FileReplay {
   std::size_t next_ = 0;
 };
 
-struct GymRange {
-  double start = 0.0, end = 0.0;
-};
-
-// As kiip solve reads --gym (solve.cpp), so that both take the same frames.
-GymRange parseGymRange(const std::string& text) {
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos)
-    throw UsageError("--gym: expected START:END in seconds, found '" + text + "'");
-  GymRange r;
-  r.start = parseNumber("--gym START", std::string_view(text).substr(0, colon));
-  r.end = parseNumber("--gym END", std::string_view(text).substr(colon + 1));
-  if (r.start < 0.0) throw UsageError("--gym: START must not be negative");
-  if (!(r.end > r.start)) throw UsageError("--gym: END must be after START");
-  return r;
-}
-
-/// First frame index whose time (index / rate) is at or after `seconds` (as kiip solve).
-std::size_t firstFrameAt(double seconds, double rate) {
-  const double k = std::ceil(seconds * rate - 1e-9);
-  return k <= 0.0 ? 0 : static_cast<std::size_t>(k);
-}
 
 std::pair<std::string, std::uint16_t> hostPort(const std::string& text, const char* what,
                                                std::uint16_t default_port, bool port_only_ok) {

@@ -80,28 +80,6 @@ namespace {
 template <class Topology>
 using FrameOf = MarkerFrame<double, TopologyTraitsOf<Topology>::markerCapacity>;
 
-struct GymRange {
-  double start = 0.0;
-  double end = 0.0;
-};
-
-GymRange parseGym(const std::string& text) {
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos)
-    throw UsageError("--gym: expected START:END in seconds, found '" + text + "'");
-  GymRange r;
-  r.start = parseNumber("--gym START", std::string_view(text).substr(0, colon));
-  r.end = parseNumber("--gym END", std::string_view(text).substr(colon + 1));
-  if (r.start < 0.0) throw UsageError("--gym: START must not be negative");
-  if (!(r.end > r.start)) throw UsageError("--gym: END must be after START");
-  return r;
-}
-
-/// First frame index whose time (index / rate) is at or after `seconds`.
-std::size_t firstFrameAt(double seconds, double rate) {
-  const double k = std::ceil(seconds * rate - 1e-9);
-  return k <= 0.0 ? 0 : static_cast<std::size_t>(k);
-}
 
 template <class Topology>
 struct Setup {
@@ -388,7 +366,7 @@ int runSolve(int argc, char** argv) {
   if (base_pose.given && !gym.given)
     throw UsageError("--base-pose needs --gym (a loaded calibration has its base pose)");
   SolveArgs a;
-  if (gym.value) a.range = parseGym(*gym.value);
+  if (gym.value) a.range = parseGymRange(*gym.value);
   if (base_pose.value) {
     a.basePoseSeconds = parseNumber("--base-pose", *base_pose.value);
     if (a.basePoseSeconds < 0.0) throw UsageError("--base-pose must not be negative");
