@@ -109,11 +109,20 @@ class Kiip {
   /// The limbs and joints solved (for a compile-time topology, an empty object whose
   /// members are TopologyTraits' constants).
   [[nodiscard]] const Traits& topology() const noexcept { return machine_.topology(); }
-  /// Options for the next calibration and solver (set-up; call before processGymMotion()).
-  void setCalibrationOptions(const CalibrationOptions& options) {
-    machine_.setCalibrationOptions(options);
+  /// Options for the next calibration and solver (set-up; call before processGymMotion() or
+  /// useCalibration()). Returns options.check()'s status (InvalidInput naming the option out
+  /// of range), or Busy once calibration has started; refused options change nothing. The
+  /// same checks with or without exceptions.
+  Status setCalibrationOptions(const CalibrationOptions& options) {
+    if (!machine_.acceptsSetUp())
+      return {StatusCode::Busy, "setCalibrationOptions: set the options before calibrating"};
+    return machine_.setCalibrationOptions(options);
   }
-  void setSolveOptions(const SolveOptions& options) { machine_.setSolveOptions(options); }
+  Status setSolveOptions(const SolveOptions& options) {
+    if (!machine_.acceptsSetUp())
+      return {StatusCode::Busy, "setSolveOptions: set the options before calibrating"};
+    return machine_.setSolveOptions(options);
+  }
 
   Kiip(const Kiip&) = delete;
   Kiip& operator=(const Kiip&) = delete;
@@ -237,20 +246,24 @@ class Kiip {
   /// neck may repeat), the rotation part is not a rotation, calibration has started, or a
   /// whole character was set.
   bool addSkeletonJoint(SkeletonRole role, const Mat4<Scalar>& base_transform_host) {
-    return machine_.acceptsCharacter() && character_.add(role, base_transform_host);
+    return machine_.acceptsSetUp() && character_.add(role, base_transform_host);
   }
   /// A whole character instead (fingers, props, helper joints), e.g. from
   /// retarget::readCharacterBvh: in Kiip's axes (or any, the retargeter aligns them) and
   /// metres. getSkeletonJoints() returns its joints in its order. Set-up, like
   /// addSkeletonJoint().
   Status setCharacter(const retarget::Character& character) {
-    if (!machine_.acceptsCharacter())
+    if (!machine_.acceptsSetUp())
       return {StatusCode::Busy, "setCharacter: set the character before calibrating, once"};
     return character_.set(character);
   }
-  /// Retargeting options (roll shares, floors, foot planting). Set-up.
-  void setRetargetOptions(const retarget::RetargetOptions& options) {
-    character_.setOptions(options);
+  /// Retargeting options (roll shares, floors, foot planting). Set-up, like
+  /// addSkeletonJoint(): returns options.check()'s status, or Busy once calibration has
+  /// started; refused options change nothing.
+  Status setRetargetOptions(const retarget::RetargetOptions& options) {
+    if (!machine_.acceptsSetUp())
+      return {StatusCode::Busy, "setRetargetOptions: set the options before calibrating"};
+    return character_.setOptions(options);
   }
 
   [[nodiscard]] std::size_t skeletonJointCount() const noexcept { return character_.jointCount(); }

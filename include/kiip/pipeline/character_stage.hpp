@@ -53,7 +53,11 @@ class CharacterStage {
     const Mat3d r = m.topLeftCorner<3, 3>();
     if (!m.allFinite() || !(r.transpose() * r).isIdentity(1e-4) || r.determinant() < 0.0)
       return false;
-    role_joints_[role_joint_count_++] = {role, r, m.topRightCorner<3, 1>()};
+    // Stored as an exact rotation (within the tolerance of r): characterFromRoles composes these into parent-
+    // relative rotations that Character::check() tests to 1e-6, so a rotation accepted here
+    // at 1e-4 must not fail there (an abort in prepare() without exceptions).
+    const Mat3d exact = Eigen::Quaterniond(r).normalized().toRotationMatrix();
+    role_joints_[role_joint_count_++] = {role, exact, m.topRightCorner<3, 1>()};
     return true;
   }
 
@@ -63,13 +67,9 @@ class CharacterStage {
       return {StatusCode::Busy, "setCharacter: set the character before calibrating, once"};
     if (character.size() > Capacity)
       return {StatusCode::InvalidInput, "setCharacter: more joints than UseSkeletonCapacity<> holds"};
-#if KIIP_USE_EXCEPTIONS
-    try {
-      character.validate();
-    } catch (const Error& e) {
-      return {StatusCode::InvalidInput, e.what()};
-    }
-#endif
+    // check(), not validate(): the same test and message with or without exceptions, so a
+    // build without them refuses here instead of aborting in the retargeter later.
+    if (const Status checked = character.check(); !checked) return checked;
     character_ = character;
     output_index_.resize(character.size());
     for (std::size_t j = 0; j < character.size(); ++j) output_index_[j] = j;
@@ -77,7 +77,12 @@ class CharacterStage {
     return Status::ok();
   }
 
-  void setOptions(const retarget::RetargetOptions& options) { options_ = options; }
+  /// See Kiip::setRetargetOptions: options.check()'s status; refused options change nothing.
+  Status setOptions(const retarget::RetargetOptions& options) {
+    if (const Status checked = options.check(); !checked) return checked;
+    options_ = options;
+    return Status::ok();
+  }
 
   /// Host thread, before handing calibration to the stepping thread: the character from the
   /// joints added one by one (a whole character was already checked by set()).
@@ -103,7 +108,10 @@ class CharacterStage {
   // --- stepping thread ----------------------------------------------------------------
 
   /// Once calibrated: the retargeter for the character (set-up: allocates). A character the
-  /// retargeter refuses is logged and left out; the actor solve goes on.
+  /// retargeter refuses is logged and left out; the actor solve goes on. The character and
+  /// the options were checked on the host's thread (set(), setOptions(), add()), so without
+  /// exceptions the only failure left here is the retargeter's own (a character whose legs
+  /// have no length cannot scale the root), which goes to the fail handler.
   template <class Log>
   void build(const Calibration<S, Topology>& calibration, Log& log) noexcept {
     if constexpr (canRetarget) {

@@ -113,15 +113,25 @@ class TaskMachine {
     return Status::ok();
   }
 
-  /// Whether the character may still change: no calibration has started or finished.
-  [[nodiscard]] bool acceptsCharacter() const noexcept {
+  /// Whether set-up (the character, the options) may still change: no calibration has
+  /// started or finished, so the stepping thread does not read them yet.
+  [[nodiscard]] bool acceptsSetUp() const noexcept {
     const Task now = task();
     return !isGymMotionProcessed() && now != Task::ProcessGymMotion &&
            (requests_.load(std::memory_order_acquire) & (kProcess | kUseCalibration)) == 0U;
   }
 
-  void setCalibrationOptions(const CalibrationOptions& options) { calibration_options_ = options; }
-  void setSolveOptions(const SolveOptions& options) { solve_options_ = options; }
+  /// Set-up: the options for the next calibration and solver once check() accepts them.
+  Status setCalibrationOptions(const CalibrationOptions& options) noexcept {
+    if (const Status checked = options.check(); !checked) return checked;
+    calibration_options_ = options;
+    return Status::ok();
+  }
+  Status setSolveOptions(const SolveOptions& options) noexcept {
+    if (const Status checked = options.check(); !checked) return checked;
+    solve_options_ = options;
+    return Status::ok();
+  }
 
   [[nodiscard]] bool hasBasePose() const noexcept {
     return has_base_pose_.load(std::memory_order_acquire);
@@ -253,6 +263,8 @@ class TaskMachine {
         log.write(LogLevel::Info, formatReport(report_));
       } catch (...) {  // the report is a courtesy; never let it stop the pipeline
       }
+#else
+      log.write(LogLevel::Info, formatReport(report_));  // nothing in it fails but memory
 #endif
     }
     for (std::size_t j = 0; j < topology_.jointCount; ++j) {
