@@ -47,6 +47,7 @@ endforeach()
 
 add_subdirectory(compile_fail)
 add_subdirectory(stage_order)
+add_subdirectory(no_exceptions)
 
 if(KIIP_HEADER_TESTS)
   # Every public header must compile on its own.
