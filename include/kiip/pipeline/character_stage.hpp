@@ -53,9 +53,10 @@ class CharacterStage {
     const Mat3d r = m.topLeftCorner<3, 3>();
     if (!m.allFinite() || !(r.transpose() * r).isIdentity(1e-4) || r.determinant() < 0.0)
       return false;
-    // Stored as an exact rotation (within the tolerance of r): characterFromRoles composes these into parent-
-    // relative rotations that Character::check() tests to 1e-6, so a rotation accepted here
-    // at 1e-4 must not fail there (an abort in prepare() without exceptions).
+    // Stored as an exact rotation (within the tolerance of r): characterFromRoles composes
+    // these into parent-relative rotations that Character::check() tests to 1e-6, so a
+    // rotation accepted here at 1e-4 must not fail there (an abort in prepare() without
+    // exceptions).
     const Mat3d exact = Eigen::Quaterniond(r).normalized().toRotationMatrix();
     role_joints_[role_joint_count_++] = {role, exact, m.topRightCorner<3, 1>()};
     return true;
