@@ -78,25 +78,25 @@ namespace detail {
 template <class Topology>
 Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
                   const Calibration<double, Topology>& c,
-                  const std::array<bool, TopologyTraits<Topology>::jointCount>& placed,
+                  const std::array<bool, TopologyTraitsOf<Topology>::jointCapacity>& placed,
                   HingePlacement rule, Vec3d& alternative) noexcept {
-  using T = TopologyTraits<Topology>;
+  const auto& T = c.topology;
   const Vec3d centre = e.centre() + origin;
   const Vec3d axis = e.axis();
   double low = 1e300, high = -1e300;
-  for (const int limb : {T::jointParent[j], T::jointChild[j]}) {
+  for (const int limb : {T.jointParent[j], T.jointChild[j]}) {
     const auto l = static_cast<std::size_t>(limb);
-    for (int i = 0; i < T::limbMarkers[l]; ++i) {
+    for (int i = 0; i < T.limbMarkers[l]; ++i) {
       const double t =
-          axis.dot(c.markerTemplate[static_cast<std::size_t>(T::markerOffset[l] + i)] - centre);
+          axis.dot(c.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)] - centre);
       low = std::min(low, t);
       high = std::max(high, t);
     }
   }
   const Vec3d extents = centre + 0.5 * (low + high) * axis;
-  const int proximal = T::proximalJoint[static_cast<std::size_t>(T::jointParent[j])];
-  const auto child = static_cast<std::size_t>(T::jointChild[j]);
-  const int distal = T::distalJointCount[child] == 1 ? T::firstDistalJoint[child] : -1;
+  const int proximal = T.proximalJoint[static_cast<std::size_t>(T.jointParent[j])];
+  const auto child = static_cast<std::size_t>(T.jointChild[j]);
+  const int distal = T.distalJointCount[child] == 1 ? T.firstDistalJoint[child] : -1;
   const bool has_from = proximal >= 0 && placed[static_cast<std::size_t>(proximal)];
   const bool has_to = distal >= 0 && placed[static_cast<std::size_t>(distal)];
   Vec3d neighbours = extents;
@@ -138,11 +138,18 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
                        Calibration<S, Topology>& out, CalibrationReport<Topology>& report,
                        const CalibrationOptions& options = {},
                        const QualityOptions& quality = {}) {
-  using T = TopologyTraits<Topology>;
-  static_assert(M == T::markerCount,
-                "kiip: the marker frames' capacity must equal the topology's marker count");
-  constexpr std::size_t L = T::limbCount;
-  constexpr std::size_t J = T::jointCount;
+  using Traits = TopologyTraitsOf<Topology>;
+  static_assert(M == Traits::markerCapacity,
+                "kiip: the marker frames' capacity must equal the topology's marker count "
+                "(a RuntimeTopology's marker capacity)");
+  // Array sizes are capacities; loops run to the topology's counts (the same for a
+  // compile-time topology), as in calibrate().
+  constexpr std::size_t LC = Traits::limbCapacity;
+  constexpr std::size_t JC = Traits::jointCapacity;
+  const Traits& T = out.topology;
+  const std::size_t L = T.limbCount;
+  const std::size_t J = T.jointCount;
+  const std::size_t markers = T.markerCount;
   constexpr double degree = std::numbers::pi / 180.0;
   char reason[Status::kCapacity];
 
@@ -155,28 +162,28 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   // Base pose, templates and outlier thresholds: calibrate() over every frame does exactly
   // that (its joint centres are replaced below). One contiguous copy would double the
   // memory; instead run it on the longest trial for the checks and refine over all here.
-  if (!isBasePose(base_pose)) {
+  if (!isBasePose(base_pose, markers)) {
     std::size_t missing = 0;
-    while (missing < M && base_pose.markers[missing].visible()) ++missing;
-    const auto limb = static_cast<std::size_t>(T::markerLimb[missing < M ? missing : 0]);
-    const std::string_view name = T::limbName(limb);
+    while (missing < markers && base_pose.markers[missing].visible()) ++missing;
+    const auto limb = static_cast<std::size_t>(T.markerLimb[missing < markers ? missing : 0]);
+    const std::string_view name = T.limbName(limb);
     std::snprintf(reason, sizeof reason,
                   "base pose: marker %zu (limb %.*s, #%d) is not visible; every marker must be",
                   missing, static_cast<int>(name.size()), name.data(),
-                  static_cast<int>(missing) - T::markerOffset[limb] + 1);
+                  static_cast<int>(missing) - T.markerOffset[limb] + 1);
     return {StatusCode::InvalidInput, reason};
   }
-  Calibration<double, Topology> work;
-  for (std::size_t m = 0; m < M; ++m)
+  Calibration<double, Topology> work(T);
+  for (std::size_t m = 0; m < markers; ++m)
     work.markerTemplate[m] = base_pose.markers[m].position.template cast<double>();
-  std::array<RigidFit<double>, L> fits;
+  std::array<RigidFit<double>, LC> fits;
   LimbPointsOf<double, Topology> points;
-  detail::AllLimbFits<Rotation, double, Topology> fitter;
+  detail::AllLimbFits<Rotation, double, Topology> fitter(T);
   fitter.setTemplates(work.markerTemplate);
   fitter.fit(base_pose, work.markerTemplate, fits);
   for (std::size_t l = 0; l < L; ++l) {
     if (fits[l].ok()) continue;
-    const std::string_view name = T::limbName(l);
+    const std::string_view name = T.limbName(l);
     std::snprintf(reason, sizeof reason,
                   "base pose: the markers of limb %.*s are collinear or coincident",
                   static_cast<int>(name.size()), name.data());
@@ -191,14 +198,14 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
         if (k % stride == 0) f(t, i, trials[t].frames[i]);
   };
 
-  std::array<detail::ResidualHistogram, L> first_residuals{};
+  std::array<detail::ResidualHistogram, LC> first_residuals{};
   each_frame(std::max<std::size_t>(1, total_frames / std::max<std::size_t>(1, options.medianSamples)),
              [&](std::size_t, std::size_t, const MarkerFrame<S, M>& frame) {
                fitter.fit(frame, work.markerTemplate, fits);
                for (std::size_t l = 0; l < L; ++l)
                  if (fits[l].ok()) first_residuals[l].add(fits[l].rms);
              });
-  std::array<double, L> threshold{};
+  std::array<double, LC> threshold{};
   for (std::size_t l = 0; l < L; ++l)
     threshold[l] = std::max(options.outlierFactor * first_residuals[l].median(),
                             options.outlierFloorMm * 1e-3);
@@ -214,8 +221,8 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
       fitter.fit(frame, work.markerTemplate, fits);
       for (std::size_t l = 0; l < L; ++l) {
         if (!fits[l].ok() || fits[l].rms > threshold[l]) continue;
-        for (int i = 0; i < T::limbMarkers[l]; ++i) {
-          const auto m = static_cast<std::size_t>(T::markerOffset[l] + i);
+        for (int i = 0; i < T.limbMarkers[l]; ++i) {
+          const auto m = static_cast<std::size_t>(T.markerOffset[l] + i);
           if (!frame.markers[m].visible()) continue;
           sum[m] += fits[l].rotation.transpose() *
                     (frame.markers[m].position.template cast<double>() - fits[l].translation);
@@ -224,14 +231,14 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
       }
     });
     std::array<Vec3d, M> refined = work.markerTemplate;
-    for (std::size_t m = 0; m < M; ++m)
+    for (std::size_t m = 0; m < markers; ++m)
       if (seen[m] > 0) refined[m] = sum[m] / seen[m];
     for (std::size_t l = 0; l < L; ++l) {
-      gatherLimbPoints<Topology, double>(T{}, l, base_pose, refined, points);
+      gatherLimbPoints<Topology, double>(T, l, base_pose, refined, points);
       RigidFit<double> to_base;
       if (!Rotation::fit(points, to_base)) continue;
-      for (int i = 0; i < T::limbMarkers[l]; ++i) {
-        const auto m = static_cast<std::size_t>(T::markerOffset[l] + i);
+      for (int i = 0; i < T.limbMarkers[l]; ++i) {
+        const auto m = static_cast<std::size_t>(T.markerOffset[l] + i);
         work.markerTemplate[m] = to_base.rotation * refined[m] + to_base.translation;
       }
     }
@@ -239,26 +246,27 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   }
 
   // Joint systems per trial and block, relative to each joint's prior.
-  std::array<Vec3d, L> centroid;
+  std::array<Vec3d, LC> centroid;
   for (std::size_t l = 0; l < L; ++l) {
     centroid[l].setZero();
-    for (int i = 0; i < T::limbMarkers[l]; ++i)
-      centroid[l] += work.markerTemplate[static_cast<std::size_t>(T::markerOffset[l] + i)];
-    centroid[l] /= T::limbMarkers[l];
+    for (int i = 0; i < T.limbMarkers[l]; ++i)
+      centroid[l] += work.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)];
+    centroid[l] /= T.limbMarkers[l];
   }
-  std::array<Vec3d, J> prior;
+  std::array<Vec3d, JC> prior;
   std::vector<BlockedJointSystem> systems(trials.size() * J);
   for (std::size_t j = 0; j < J; ++j) {
-    prior[j] = 0.5 * (centroid[static_cast<std::size_t>(T::jointParent[j])] +
-                      centroid[static_cast<std::size_t>(T::jointChild[j])]);
+    prior[j] = 0.5 * (centroid[static_cast<std::size_t>(T.jointParent[j])] +
+                      centroid[static_cast<std::size_t>(T.jointChild[j])]);
     for (std::size_t t = 0; t < trials.size(); ++t) systems[t * J + j].setOrigin(prior[j]);
   }
-  std::array<detail::ResidualHistogram, L> residuals{};
+  std::array<detail::ResidualHistogram, LC> residuals{};
   report = CalibrationReport<Topology>{};
+  report.topology = T;
   report.gymFrames = static_cast<int>(total_frames);
-  std::vector<std::array<int, J>> rejected(trials.size());
+  std::vector<std::array<int, JC>> rejected(trials.size());
   for (auto& r : rejected) r.fill(0);
-  std::array<bool, L> usable{};
+  std::array<bool, LC> usable{};
   each_frame(1, [&](std::size_t t, std::size_t i, const MarkerFrame<S, M>& frame) {
     fitter.fit(frame, work.markerTemplate, fits);
     for (std::size_t l = 0; l < L; ++l) {
@@ -269,8 +277,8 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     }
     const std::size_t block = uncertaintyBlockOf(i, trials[t].frames.size());
     for (std::size_t j = 0; j < J; ++j) {
-      const auto a = static_cast<std::size_t>(T::jointParent[j]);
-      const auto b = static_cast<std::size_t>(T::jointChild[j]);
+      const auto a = static_cast<std::size_t>(T.jointParent[j]);
+      const auto b = static_cast<std::size_t>(T.jointChild[j]);
       if (!fits[a].ok() || !fits[b].ok()) continue;
       if (!usable[a] || !usable[b]) {
         ++rejected[t][j];
@@ -286,7 +294,7 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   }
 
   // Each joint from the trials that move it.
-  std::array<BlockedJointSystem, J> combined;
+  std::array<BlockedJointSystem, JC> combined;
   for (std::size_t j = 0; j < J; ++j) {
     combined[j].setOrigin(prior[j]);
     JointReport& r = report.joints[j];
@@ -312,8 +320,8 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   }
 
   // Unconstrained solve and its spread; the hinge case from the spread along the axis.
-  std::array<CentreEstimate, J> estimate;
-  std::array<bool, J> placed{};  // centre known without a hinge placement
+  std::array<CentreEstimate, JC> estimate;
+  std::array<bool, JC> placed{};  // centre known without a hinge placement
   for (std::size_t j = 0; j < J; ++j) {
     JointReport& r = report.joints[j];
     work.jointCalibrated[j] = r.calibrated;
@@ -387,7 +395,7 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
 /// range of motion and the trials used, then a line per warning (set-up code).
 template <class Topology, class Trials>
 std::string formatTrialsReport(const CalibrationReport<Topology>& report, const Trials& trials) {
-  using T = TopologyTraits<Topology>;
+  const auto& T = report.topology;
   std::string text;
   char line[512];
   std::snprintf(line, sizeof line, "calibration: %zu trial(s), %d frames\n", trials.size(),
@@ -396,9 +404,9 @@ std::string formatTrialsReport(const CalibrationReport<Topology>& report, const 
   std::snprintf(line, sizeof line, "  %-20s %7s %5s %4s %5s %9s %8s %8s  %s\n", "joint", "frames",
                 "rej", "rank", "hinge", "unc mm", "rms mm", "rom deg", "trials");
   text += line;
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     const JointReport& r = report.joints[j];
-    const std::string_view name = T::jointName(j);
+    const std::string_view name = T.jointName(j);
     std::string used;
     for (std::size_t t = 0; t < trials.size(); ++t)
       if (r.trials >> t & 1U) {
@@ -412,7 +420,7 @@ std::string formatTrialsReport(const CalibrationReport<Topology>& report, const 
                   r.rangeOfMotionDeg, used.c_str());
     text += line;
   }
-  for (std::size_t j = 0; j < T::jointCount; ++j)
+  for (std::size_t j = 0; j < T.jointCount; ++j)
     if (describeWarning(report, j, line, sizeof line) > 0) {
       text += "  warning: ";
       text += line;

@@ -73,16 +73,16 @@ std::string encodeCalibrationReportJson(const Calibration<S, Topology>& calibrat
                                         const CalibrationReport<Topology>& report,
                                         const FileCoordinates& coords,
                                         std::span<const std::string> trial_names) {
-  using T = TopologyTraits<Topology>;
+  const auto& T = calibration.topology;
   using detail::appendJsonNumber;
   using detail::appendJsonString;
   using detail::appendJsonVector;
   auto centroid = [&](std::size_t l) {
     Vec3d sum = Vec3d::Zero();
-    for (int i = 0; i < T::limbMarkers[l]; ++i)
-      sum += calibration.markerTemplate[static_cast<std::size_t>(T::markerOffset[l] + i)]
+    for (int i = 0; i < T.limbMarkers[l]; ++i)
+      sum += calibration.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)]
                  .template cast<double>();
-    return Vec3d(sum / T::limbMarkers[l]);
+    return Vec3d(sum / T.limbMarkers[l]);
   };
   // Directions and lengths in the file's axes and units (no translation involved).
   auto in_file = [&](const Vec3d& v) { return coords.toFile(v); };
@@ -97,19 +97,19 @@ std::string encodeCalibrationReportJson(const Calibration<S, Topology>& calibrat
   }
   out += "],\n  \"joints\": [";
   char warning[512];
-  for (std::size_t j = 0; j < T::jointCount; ++j) {
+  for (std::size_t j = 0; j < T.jointCount; ++j) {
     const JointReport& r = report.joints[j];
-    const auto parent = static_cast<std::size_t>(T::jointParent[j]);
-    const auto child = static_cast<std::size_t>(T::jointChild[j]);
+    const auto parent = static_cast<std::size_t>(T.jointParent[j]);
+    const auto child = static_cast<std::size_t>(T.jointChild[j]);
     const Vec3d in_parent = calibration.jointInParent[j].template cast<double>();
     const Vec3d in_child = calibration.jointInChild[j].template cast<double>();
     out += j > 0 ? ",\n    {" : "\n    {";
     out += "\"name\": ";
-    appendJsonString(out, T::jointName(j));
+    appendJsonString(out, T.jointName(j));
     out += ", \"parent\": ";
-    appendJsonString(out, T::limbName(parent));
+    appendJsonString(out, T.limbName(parent));
     out += ", \"child\": ";
-    appendJsonString(out, T::limbName(child));
+    appendJsonString(out, T.limbName(child));
     out += ",\n     \"centre_in_parent\": ";
     appendJsonVector(out, in_file(in_parent - centroid(parent)));
     out += ", \"centre_in_child\": ";
@@ -142,11 +142,11 @@ std::string encodeCalibrationReportJson(const Calibration<S, Topology>& calibrat
     out += "]}";
   }
   out += "\n  ],\n  \"limbs\": [";
-  for (std::size_t l = 0; l < T::limbCount; ++l) {
+  for (std::size_t l = 0; l < T.limbCount; ++l) {
     const LimbReport& r = report.limbs[l];
     out += l > 0 ? ",\n    {" : "\n    {";
     out += "\"name\": ";
-    appendJsonString(out, T::limbName(l));
+    appendJsonString(out, T.limbName(l));
     out += ", \"frames_fitted\": " + std::to_string(r.framesFitted) +
            ", \"frames_rejected\": " + std::to_string(r.framesRejected) +
            ", \"typical_residual_mm\": ";
