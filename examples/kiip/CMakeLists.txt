@@ -1,7 +1,8 @@
-# The kiip command-line tool: info, synth, solve (and demo, in demo.cpp). It lands in
+# The kiip command-line tool: info, synth, solve, calibrate (and demo, in demo.cpp). It lands in
 # <build>/bin/kiip. Topology: FullBody. The target is kiip_tool because `kiip` is the
 # header-only library's target; the executable is still called kiip.
-add_executable(kiip_tool main.cpp cli.cpp info.cpp synth.cpp solve.cpp demo.cpp character.cpp)
+add_executable(kiip_tool main.cpp cli.cpp info.cpp synth.cpp solve.cpp calibrate.cpp demo.cpp
+  character.cpp)
 target_link_libraries(kiip_tool PRIVATE kiip::kiip kiip_project_options)
 set_target_properties(kiip_tool PROPERTIES OUTPUT_NAME kiip
   RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
@@ -11,6 +12,11 @@ if(KIIP_BUILD_TESTS)
   if(TARGET kiip_test_cli)
     target_compile_definitions(kiip_test_cli PRIVATE KIIP_CLI_PATH="$<TARGET_FILE:kiip_tool>")
     add_dependencies(kiip_test_cli kiip_tool)
+  endif()
+  # tests/data/real_capture runs it on the real captures too (kiip calibrate, kiip solve).
+  if(TARGET kiip_test_data_real_capture)
+    target_compile_definitions(kiip_test_data_real_capture PRIVATE KIIP_CLI_PATH="$<TARGET_FILE:kiip_tool>")
+    add_dependencies(kiip_test_data_real_capture kiip_tool)
   endif()
 
   add_test(NAME kiip_cli_help COMMAND kiip_tool --help)

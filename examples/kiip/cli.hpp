@@ -275,8 +275,10 @@ inline std::string oneLine(std::string_view text) {
 int runInfo(int argc, char** argv);
 int runSynth(int argc, char** argv);
 int runSolve(int argc, char** argv);
+int runCalibrate(int argc, char** argv);
 extern const char* const infoHelp;
 extern const char* const synthHelp;
 extern const char* const solveHelp;
+extern const char* const calibrateHelp;
 
 }  // namespace kiip::cli

@@ -34,6 +34,8 @@ const Command commands[] = {
      "write the synthetic actor (with its marker set and ground truth)"},
     {"solve", kiip::cli::runSolve, &kiip::cli::solveHelp,
      "calibrate from a gym range (or load a calibration) and solve every frame"},
+    {"calibrate", kiip::cli::runCalibrate, &kiip::cli::calibrateHelp,
+     "calibrate from several trials (static, hip, knee, ...) and save the calibration"},
     {"demo", kiip::cli::runDemo, nullptr, nullptr},
 #ifdef KIIP_HAVE_LIVE
     {"live", kiip::cli::runLive, &kiip::cli::liveHelp,

@@ -29,6 +29,7 @@
 
 #include "character.hpp"
 #include "cli.hpp"
+#include "take_markers.hpp"
 
 namespace kiip::cli {
 
@@ -231,15 +232,19 @@ struct SolveArgs {
 
 /// The run after the command line: failures are failed runs (exit 1).
 template <class Topology>
-int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
+int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& given) {
   Setup<Topology> s;
-  s.calibration = Calibration<double, Topology>(set.topology);
   s.in = readInput(a.input, a.up);
   const io::MarkerTrajectories& t = s.in.trajectories;
   if (!(t.rate > 0.0)) fail(("'" + s.in.path + "' has no frame rate").c_str());
   if (t.frameCount() == 0) fail(("'" + s.in.path + "' has no frames").c_str());
   s.coords = io::fileCoordinates(t, s.in.axes);
-  s.columns = io::mapMarkers(set, t.labels);
+  // Labels the take lacks: dropped from their limbs, or missing in every frame of a solve
+  // with a loaded calibration (take_markers.hpp).
+  TakeMarkers<Topology> take = takeMarkers(given, s.in, a.load.value);
+  const io::MarkerSet<Topology>& set = take.set;
+  s.columns = std::move(take.columns);
+  s.calibration = Calibration<double, Topology>(set.topology);
   std::optional<CharacterTarget> target;
   if (a.character.value) {
     if (!retarget::isRetargetable<Topology>())
