@@ -49,7 +49,7 @@ struct Run {
   std::string out, err;
 };
 
-Run kiip(const std::string& args) {
+Run runKiip(const std::string& args) {
   static int n = 0;
   const std::string out = in("run" + std::to_string(n) + ".out");
   const std::string err = in("run" + std::to_string(n) + ".err");
@@ -154,7 +154,7 @@ Vec3d centreOf(const std::string& json, const std::string& name) {
 
 void usage(const std::string& args, const std::string& message) {
   BOOST_TEST_CONTEXT("kiip " << args) {
-    const Run r = kiip(args);
+    const Run r = runKiip(args);
     BOOST_TEST(r.code == 2);
     BOOST_TEST(r.out.empty());
     BOOST_TEST(r.err == "kiip calibrate: " + message + "\nTry 'kiip calibrate --help'.\n");
@@ -163,7 +163,7 @@ void usage(const std::string& args, const std::string& message) {
 
 void failed(const std::string& args, const std::string& message) {
   BOOST_TEST_CONTEXT("kiip " << args) {
-    const Run r = kiip(args);
+    const Run r = runKiip(args);
     BOOST_TEST(r.code == 1);
     BOOST_TEST(r.err == message + "\n");
   }
@@ -174,10 +174,10 @@ void failed(const std::string& args, const std::string& message) {
 BOOST_FIXTURE_TEST_SUITE(kiip_calibrate, Fixture)
 
 BOOST_AUTO_TEST_CASE(help_and_usage_errors_have_exact_messages) {
-  const Run help = kiip("calibrate --help");
+  const Run help = runKiip("calibrate --help");
   BOOST_TEST(help.code == 0);
   BOOST_TEST(has(help.out, "usage: kiip calibrate --markerset FILE TRIAL[:START:END]..."));
-  BOOST_TEST(has(kiip("--help").out, "calibrate"));
+  BOOST_TEST(has(runKiip("--help").out, "calibrate"));
   usage("calibrate", "no TRIAL file given");
   usage("calibrate a.trc", "--markerset FILE is required");
   usage("calibrate a.trc --markerset m", "--save-calibration FILE is required");
@@ -198,7 +198,7 @@ BOOST_AUTO_TEST_CASE(help_and_usage_errors_have_exact_messages) {
 }
 
 BOOST_AUTO_TEST_CASE(each_joint_from_the_trial_that_moves_it_then_a_walk_is_solved) {
-  const Run r = kiip("calibrate --markerset abc.markers move_ab.trc move_bc.trc:0.5:4 "
+  const Run r = runKiip("calibrate --markerset abc.markers move_ab.trc move_bc.trc:0.5:4 "
                      "--base-pose static.trc:0 --save-calibration abc.kcal --report abc.json");
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   BOOST_TEST(r.err.empty());
@@ -215,21 +215,21 @@ BOOST_AUTO_TEST_CASE(each_joint_from_the_trial_that_moves_it_then_a_walk_is_solv
   BOOST_TEST((centreOf(json, "bc") - bc * 1000.0).norm() < 1e-3, json);
   BOOST_TEST(has(json, "\"trials\": [\"move_ab.trc\"]"));
   BOOST_TEST(has(json, "\"trials\": [\"move_bc.trc 0.5-4 s\"]"));
-  const Run solve = kiip("solve walk.trc --markerset abc.markers --load-calibration abc.kcal "
+  const Run solve = runKiip("solve walk.trc --markerset abc.markers --load-calibration abc.kcal "
                          "--joints walk.csv");
   BOOST_TEST_REQUIRE(solve.code == 0, solve.err);
   BOOST_TEST(has(solve.out, "joint coverage: 100.00% (800 of 800 joint-frames)"), solve.out);
 }
 
 BOOST_AUTO_TEST_CASE(a_joint_no_trial_moves_is_reported_and_never_solved) {
-  const Run r = kiip("calibrate --markerset abc.markers static.trc move_ab.trc "
+  const Run r = runKiip("calibrate --markerset abc.markers static.trc move_ab.trc "
                      "--save-calibration ab_only.kcal --report ab_only.json");
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   BOOST_TEST(has(r.out, "base pose: static.trc, frame 0 of the trial"), r.out);
   BOOST_TEST(has(r.out, "warning: bc: no trial moved it (largest range 0 deg); left "
                         "uncalibrated, never solved"), r.out);
   BOOST_TEST(has(slurp(in("ab_only.json")), "\"calibrated\": false"));
-  const Run solve = kiip("solve walk.trc --markerset abc.markers --load-calibration ab_only.kcal");
+  const Run solve = runKiip("solve walk.trc --markerset abc.markers --load-calibration ab_only.kcal");
   BOOST_TEST_REQUIRE(solve.code == 0, solve.err);
   BOOST_TEST(has(solve.out, "joint coverage: 50.00% (400 of 800 joint-frames)"), solve.out);
   BOOST_TEST(has(solve.out, "    bc                     0.00%"), solve.out);
@@ -238,22 +238,22 @@ BOOST_AUTO_TEST_CASE(a_joint_no_trial_moves_is_reported_and_never_solved) {
 BOOST_AUTO_TEST_CASE(markers_the_trials_lack_are_dropped_or_fail_naming_the_limb) {
   // A4 is in no trial: dropped from a (4 -> 3 markers), said so, remembered in the
   // calibration so that a solve of a take that has A4 uses the calibrated skeleton.
-  const Run r = kiip("calibrate --markerset abc.markers no_a4.trc --save-calibration no_a4.kcal");
+  const Run r = runKiip("calibrate --markerset abc.markers no_a4.trc --save-calibration no_a4.kcal");
   BOOST_TEST_REQUIRE(r.code == 0, r.err);
   BOOST_TEST(has(r.out, "warning: 'no_a4.trc': 'A4' (a) is not in the file; its limb keeps 3 of 4 "
                         "markers; dropped from it\n"), r.out);
   BOOST_TEST(has(r.out, "skeleton: 3 limbs, 2 joints, 9 markers"), r.out);
   BOOST_TEST(has(slurp(in("no_a4.kcal")), "# kiip dropped labels: A4\n"));
-  const Run solve = kiip("solve walk.trc --markerset abc.markers --load-calibration no_a4.kcal");
+  const Run solve = runKiip("solve walk.trc --markerset abc.markers --load-calibration no_a4.kcal");
   BOOST_TEST(solve.code == 0, solve.err);
   BOOST_TEST(has(solve.out, "skeleton: 3 limbs, 2 joints, 9 markers"), solve.out);
   // A take without A4 solved with a calibration that has it: missing in every frame.
-  const Run lacking = kiip("solve no_a4.trc --markerset abc.markers --load-calibration abc.kcal");
+  const Run lacking = runKiip("solve no_a4.trc --markerset abc.markers --load-calibration abc.kcal");
   BOOST_TEST(lacking.code == 0, lacking.err);
   BOOST_TEST(has(lacking.out, "warning: 'no_a4.trc': 'A4' (a) is not in the file; its limb keeps 3 "
                               "of 4 markers; missing in every frame of the solve\n"), lacking.out);
   // kiip solve --gym drops it too.
-  const Run gym = kiip("solve no_a4.trc --markerset abc.markers --gym 0:4");
+  const Run gym = runKiip("solve no_a4.trc --markerset abc.markers --gym 0:4");
   BOOST_TEST(gym.code == 0, gym.err);
   BOOST_TEST(has(gym.out, "'A4' (a) is not in the file; its limb keeps 3 of 4 markers; dropped from it"));
   // A limb left with 2 markers: the run fails naming the limb and the label.
@@ -271,7 +271,7 @@ BOOST_AUTO_TEST_CASE(markers_the_trials_lack_are_dropped_or_fail_naming_the_limb
          "kiip solve: 'move_ab.trc': limb 'b' keeps 2 of 3 markers without 'B9' (not in the "
          "file); a rigid fit needs 3");
   // B4 is absent but b keeps its 3.
-  const Run b4 = kiip("calibrate --markerset abc_b4.markers move_ab.trc move_bc.trc "
+  const Run b4 = runKiip("calibrate --markerset abc_b4.markers move_ab.trc move_bc.trc "
                       "--save-calibration b4.kcal");
   BOOST_TEST(b4.code == 0, b4.err);
   BOOST_TEST(has(b4.out, "warning: every trial: 'B4' (b) is not in the file; its limb keeps 3 of 4 "
@@ -280,7 +280,7 @@ BOOST_AUTO_TEST_CASE(markers_the_trials_lack_are_dropped_or_fail_naming_the_limb
 
 BOOST_AUTO_TEST_CASE(failed_calibrations_are_one_line) {
   failed("calibrate --markerset abc.markers missing.trc --save-calibration x.kcal",
-         "kiip calibrate: cannot open 'missing.trc'");
+         "kiip calibrate: cannot open 'missing.trc' for reading");
   failed("calibrate --markerset abc.markers move_ab.trc:10:20 --save-calibration x.kcal",
          "kiip calibrate: 'move_ab.trc:10:20': the range starts after the last frame (3.990000 s)");
   failed("calibrate --markerset abc.markers move_ab.trc --base-pose static.trc:10 "
