@@ -36,9 +36,15 @@ struct CalibrationTrial {
 };
 
 /// How a hinge centre is placed along its axis (see detail::hingeTarget).
-/// Measured on the real knees of docs/accuracy.md: NeighbourJoints 21-29 mm from the
-/// epicondyle midpoints, ClusterExtents 60-65 mm (lateral clusters sit lateral of the knee).
-enum class HingePlacement : std::uint8_t { NeighbourJoints, ClusterExtents };
+/// ProximalJoint: the foot of the parent limb's proximal joint centre on the axis (the
+/// femur's mechanical axis, hip centre to knee centre, is about perpendicular to the knee's
+/// flexion axis); NeighbourJoints: the point of the axis nearest the line through the
+/// proximal and the distal joint centres (the limb's mechanical axis); ClusterExtents: the
+/// middle of both limbs' markers projected on the axis. Measured along the axis on the three
+/// real knees of docs/accuracy.md (biobuddy left, right; Qualisys right) from the epicondyle
+/// midpoints: ProximalJoint 20, 1, 22 mm; NeighbourJoints 23, 17, 22-28 mm; ClusterExtents
+/// 60, 59, 74 mm (lateral clusters sit lateral of the knee).
+enum class HingePlacement : std::uint8_t { ProximalJoint, NeighbourJoints, ClusterExtents };
 
 /// What calibrateTrials adds to CalibrationOptions (docs/pipeline.md, "Calibration quality").
 struct QualityOptions {
@@ -58,10 +64,11 @@ struct QualityOptions {
   double hingeAxisUncertaintyMm = 10.0;
   double hingeAnisotropy = 3.0;
   /// How far (one sigma) an anatomically placed hinge centre is from the true one along its
-  /// axis: added to a hinge's uncertainty. Measured 21-29 mm from the epicondyle midpoints
-  /// on three real knees (docs/accuracy.md), so 25.
-  double hingePlacementMm = 25.0;
-  HingePlacement hingePlacement = HingePlacement::NeighbourJoints;
+  /// axis: added to a hinge's uncertainty. Measured 1-22 mm (RMS 17) from the epicondyle
+  /// midpoints along the axis on three real knees with ProximalJoint (docs/accuracy.md), and
+  /// a 3 deg misalignment of a 400 mm femur alone is 21 mm: so 20.
+  double hingePlacementMm = 20.0;
+  HingePlacement hingePlacement = HingePlacement::ProximalJoint;
   /// Independent samples of the fit residual per trial (see centreSpread): a soft-tissue
   /// artefact repeats with the pose, so a trial's thousand frames do not average it out.
   double independentSamplesPerTrial = 4.0;
@@ -69,12 +76,13 @@ struct QualityOptions {
 
 namespace detail {
 
-/// Where a hinge centre goes along its axis (origin-relative). NeighbourJoints: the point of
-/// the axis nearest the line through the neighbouring joint centres (the proximal joint of
-/// the parent limb, the distal joint of the child limb) when both are known, nearest the one
-/// that is known otherwise (a bone's long axis is about perpendicular to its hinge: the
-/// femur's to the knee's flexion axis); ClusterExtents, or no neighbour known: the middle of
-/// both limbs' markers projected on the axis. `alternative` gets the other rule's point.
+/// Where a hinge centre goes along its axis (origin-relative). ProximalJoint: the foot of the
+/// parent limb's proximal joint centre on the axis (a bone's long axis is about
+/// perpendicular to its hinge: the femur's to the knee's flexion axis), of the child limb's
+/// distal joint when the proximal one is not known; NeighbourJoints: the point of the axis
+/// nearest the line through both when both are known, else as ProximalJoint;
+/// ClusterExtents, or no neighbour known: the middle of both limbs' markers projected on the
+/// axis. `alternative` gets the extents' point, or the joints' one for ClusterExtents.
 template <class Topology>
 Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
                   const Calibration<double, Topology>& c,
@@ -100,14 +108,12 @@ Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
   const bool has_from = proximal >= 0 && placed[static_cast<std::size_t>(proximal)];
   const bool has_to = distal >= 0 && placed[static_cast<std::size_t>(distal)];
   Vec3d neighbours = extents;
-  if (has_from || has_to) {
-    const Vec3d from = has_from ? c.jointInChild[static_cast<std::size_t>(proximal)] : Vec3d::Zero();
-    const Vec3d to = has_to ? c.jointInParent[static_cast<std::size_t>(distal)] : Vec3d::Zero();
-    if (has_from && has_to)
-      neighbours = nearestOnAxis(centre, axis, from, to);
-    else
-      neighbours = centre + axis * axis.dot((has_from ? from : to) - centre);
-  }
+  const Vec3d from = has_from ? c.jointInChild[static_cast<std::size_t>(proximal)] : Vec3d::Zero();
+  const Vec3d to = has_to ? c.jointInParent[static_cast<std::size_t>(distal)] : Vec3d::Zero();
+  if (has_from && has_to && rule == HingePlacement::NeighbourJoints)
+    neighbours = nearestOnAxis(centre, axis, from, to);
+  else if (has_from || has_to)
+    neighbours = centre + axis * axis.dot((has_from ? from : to) - centre);
   const bool use_extents = rule == HingePlacement::ClusterExtents || !(has_from || has_to);
   alternative = (use_extents ? neighbours : extents) - origin;
   return (use_extents ? extents : neighbours) - origin;
