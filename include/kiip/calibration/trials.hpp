@@ -40,10 +40,10 @@ struct CalibrationTrial {
 /// femur's mechanical axis, hip centre to knee centre, is about perpendicular to the knee's
 /// flexion axis); NeighbourJoints: the point of the axis nearest the line through the
 /// proximal and the distal joint centres (the limb's mechanical axis); ClusterExtents: the
-/// middle of both limbs' markers projected on the axis. Measured along the axis on the three
-/// real knees of docs/accuracy.md (biobuddy left, right; Qualisys right) from the epicondyle
-/// midpoints: ProximalJoint 20, 1, 22 mm; NeighbourJoints 23, 17, 22-28 mm; ClusterExtents
-/// 60, 59, 74 mm (lateral clusters sit lateral of the knee).
+/// middle of both limbs' markers projected on the axis. Measured on the three real knees of
+/// docs/accuracy.md (biobuddy left, right; Qualisys right), mean distance from the epicondyle
+/// midpoints: ProximalJoint 16.6, 10.7, 26.9 mm; NeighbourJoints 23.7, 25.2, 26.9 mm;
+/// ClusterExtents 59.8, 64.8, 73.6 mm (lateral clusters sit lateral of the knee).
 enum class HingePlacement : std::uint8_t { ProximalJoint, NeighbourJoints, ClusterExtents };
 
 /// What calibrateTrials adds to CalibrationOptions (docs/pipeline.md, "Calibration quality").
@@ -64,8 +64,8 @@ struct QualityOptions {
   double hingeAxisUncertaintyMm = 10.0;
   double hingeAnisotropy = 3.0;
   /// How far (one sigma) an anatomically placed hinge centre is from the true one along its
-  /// axis: added to a hinge's uncertainty. Measured 1-22 mm (RMS 17) from the epicondyle
-  /// midpoints along the axis on three real knees with ProximalJoint (docs/accuracy.md), and
+  /// axis: added to a hinge's uncertainty. Measured 20, 5 and 28 mm (RMS 20) along the axis
+  /// from the epicondyle midpoints on three real knees with ProximalJoint (docs/accuracy.md);
   /// a 3 deg misalignment of a 400 mm femur alone is 21 mm: so 20.
   double hingePlacementMm = 20.0;
   HingePlacement hingePlacement = HingePlacement::ProximalJoint;

@@ -147,14 +147,15 @@ MarkerSet<Topology> withoutAbsentMarkers(const MarkerSet<Topology>& set,
 }
 
 /// As mapMarkers, but an `absent` label gets column -1 (its marker missing in every frame)
-/// instead of being an error; fails as checkAbsentMarkers when a limb keeps fewer than 3.
+/// instead of being an error; fails as checkAbsentMarkers when a limb keeps fewer than 3
+/// (unless `check_limbs` is false: one calibration trial of several may lack a limb).
 /// For a solve with a loaded calibration, whose topology must stay the calibrated one.
 template <KiipTopology Topology>
 std::vector<int> mapMarkersAllowingAbsent(const MarkerSet<Topology>& set,
                                           const std::vector<std::string>& file_labels,
                                           const std::vector<AbsentMarker>& absent,
-                                          std::string_view where = {}) {
-  checkAbsentMarkers(set, absent, where);
+                                          std::string_view where = {}, bool check_limbs = true) {
+  if (check_limbs) checkAbsentMarkers(set, absent, where);
   MarkerSet<Topology> present = set;
   // A stand-in label for the absent ones, so that mapMarkers checks every other label
   // (missing, ambiguous) as usual; its column is replaced by -1.
@@ -175,37 +176,40 @@ std::vector<int> mapMarkersAllowingAbsent(const MarkerSet<Topology>& set,
   return column;
 }
 
-/// The `#` line a calibration file carries for the labels its marker set lost
-/// ("# kiip dropped labels: SACR LF05"), and its reader: labels listed there are dropped
-/// from the marker set before the calibration is loaded, so that the set's topology is the
+/// The comment line a calibration file carries for the labels its marker set lost
+/// (`# kiip dropped labels: SACR LF05`, written through saveCalibration's comment as
+/// droppedLabelsLine gives it), and its reader: labels listed there are dropped from the
+/// marker set before the calibration is loaded, so that the set's topology is the
 /// calibrated one.
-inline constexpr std::string_view droppedLabelsPrefix = "# kiip dropped labels:";
+inline constexpr std::string_view droppedLabelsKey = "kiip dropped labels:";
 
 inline std::vector<std::string> droppedLabels(std::string_view calibration_text) {
   std::vector<std::string> out;
   std::size_t at = 0;
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   while (at < calibration_text.size()) {
     std::size_t end = calibration_text.find('\n', at);
     if (end == std::string_view::npos) end = calibration_text.size();
     std::string_view line = calibration_text.substr(at, end - at);
     at = end + 1;
-    if (line.substr(0, droppedLabelsPrefix.size()) != droppedLabelsPrefix) continue;
-    line.remove_prefix(droppedLabelsPrefix.size());
+    if (line.empty() || line.front() != '#') continue;
+    line.remove_prefix(1);
+    while (!line.empty() && blank(line.front())) line.remove_prefix(1);
+    if (line.substr(0, droppedLabelsKey.size()) != droppedLabelsKey) continue;
+    line.remove_prefix(droppedLabelsKey.size());
     // Labels are written quoted when they hold blanks.
-    while (!line.empty()) {
-      while (!line.empty() && (line.front() == ' ' || line.front() == '\t' || line.front() == '\r'))
-        line.remove_prefix(1);
+    for (;;) {
+      while (!line.empty() && blank(line.front())) line.remove_prefix(1);
       if (line.empty()) break;
-      std::size_t stop = 0;
       if (line.front() == '"') {
-        stop = line.find('"', 1);
-        if (stop == std::string_view::npos) stop = line.size();
-        out.emplace_back(line.substr(1, stop - 1));
-        line.remove_prefix(std::min(stop + 1, line.size()));
+        std::size_t close = line.find('"', 1);
+        if (close == std::string_view::npos) close = line.size();
+        out.emplace_back(line.substr(1, close - 1));
+        line.remove_prefix(std::min(close + 1, line.size()));
         continue;
       }
-      while (stop < line.size() && line[stop] != ' ' && line[stop] != '\t' && line[stop] != '\r')
-        ++stop;
+      std::size_t stop = 0;
+      while (stop < line.size() && !blank(line[stop])) ++stop;
       out.emplace_back(line.substr(0, stop));
       line.remove_prefix(stop);
     }
@@ -213,10 +217,10 @@ inline std::vector<std::string> droppedLabels(std::string_view calibration_text)
   return out;
 }
 
-/// The dropped-labels line for `absent` (without a line break), "" when none.
+/// The dropped-labels comment for `absent` (without the '#' and line break), "" when none.
 inline std::string droppedLabelsLine(const std::vector<AbsentMarker>& absent) {
   if (absent.empty()) return {};
-  std::string out(droppedLabelsPrefix);
+  std::string out(droppedLabelsKey);
   for (const AbsentMarker& a : absent) {
     out += ' ';
     if (detail::isBareLabel(a.label)) {

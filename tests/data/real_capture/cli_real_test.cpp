@@ -55,7 +55,7 @@ struct Run {
   std::string out, err;
 };
 
-Run kiip(const std::string& args) {
+Run runKiip(const std::string& args) {
   static int n = 0;
   const std::string o = out("run" + std::to_string(n) + ".out");
   const std::string e = out("run" + std::to_string(n) + ".err");
@@ -178,14 +178,14 @@ BOOST_AUTO_TEST_SUITE(real_capture_cli)
 
 BOOST_AUTO_TEST_CASE(btk_calibrate_the_left_hip_trial_then_solve_the_walk) {
   const std::string folder = data("btkdata/others/");
-  const Run c = kiip("calibrate --markerset " + quote(markerSet("btk_hips.markerset")) + " " +
+  const Run c = runKiip("calibrate --markerset " + quote(markerSet("btk_hips.markerset")) + " " +
                      quote(folder + "FunctionalLHip.c3d") + " --save-calibration " +
                      quote(out("btk.kcal")) + " --report " + quote(out("btk.json")));
   BOOST_TEST_REQUIRE(c.code == 0, c.err);
   // SACR: zeros in every frame, dropped from the pelvis with a warning.
   BOOST_TEST(has(c.out, "'SACR' (pelvis) is in the file but missing in every frame; its limb keeps 4 "
                         "of 5 markers; dropped from it"), c.out);
-  const Run s = kiip("solve " + quote(folder + "FunctionalWalk.c3d") + " --markerset " +
+  const Run s = runKiip("solve " + quote(folder + "FunctionalWalk.c3d") + " --markerset " +
                      quote(markerSet("btk_hips.markerset")) + " --load-calibration " +
                      quote(out("btk.kcal")) + " --joints " + quote(out("btk_walk.csv")));
   BOOST_TEST_REQUIRE(s.code == 0, s.err);
@@ -209,11 +209,11 @@ BOOST_AUTO_TEST_CASE(biobuddy_calibrate_every_functional_trial_then_solve_the_an
                            "Test_func_rhip.c3d", "Test_func_rknee.c3d", "Test_func_rankle.c3d"})
     trials += " " + quote(folder + name);
   const std::string set = quote(markerSet("biobuddy_legs.markerset"));
-  const Run c = kiip("calibrate --markerset " + set + trials + " --base-pose " +
+  const Run c = runKiip("calibrate --markerset " + set + trials + " --base-pose " +
                      quote(folder + "Test_func_anat.c3d:0") + " --save-calibration " +
                      quote(out("bb.kcal")) + " --report " + quote(out("bb.json")));
   BOOST_TEST_REQUIRE(c.code == 0, c.err);
-  const Run s = kiip("solve " + quote(folder + "Test_func_anat.c3d") + " --markerset " + set +
+  const Run s = runKiip("solve " + quote(folder + "Test_func_anat.c3d") + " --markerset " + set +
                      " --load-calibration " + quote(out("bb.kcal")) + " --joints " + quote(out("bb.csv")));
   BOOST_TEST_REQUIRE(s.code == 0, s.err);
   const Reference anat("biobuddy/lower_limb_calibration/Test_func_anat.c3d");
@@ -229,8 +229,8 @@ BOOST_AUTO_TEST_CASE(biobuddy_calibrate_every_functional_trial_then_solve_the_an
   // within 20 mm.
   BOOST_TEST(jsonHinge(json, "knee_l"));
   BOOST_TEST(jsonHinge(json, "knee_r"));
-  BOOST_TEST(knee_l < 30.0);
-  BOOST_TEST(knee_r < 30.0);
+  BOOST_TEST(knee_l < 20.0);  // 16.6 measured: NOT met
+  BOOST_TEST(knee_r < 15.0);  // 10.7 measured: met
   BOOST_TEST(ankle_l < 20.0);
   BOOST_TEST(ankle_r < 20.0);
 }
@@ -247,7 +247,7 @@ BOOST_AUTO_TEST_CASE(qualisys_knee_through_the_cli_agrees_between_the_halves) {
   std::vector<Vec3d> centres;
   for (std::size_t i = 0; i < ranges.size(); ++i) {
     const std::string tag = "q" + std::to_string(i);
-    const Run c = kiip("calibrate --markerset " + set + " " + quote(anat) + " " + quote(hip) + " " +
+    const Run c = runKiip("calibrate --markerset " + set + " " + quote(anat) + " " + quote(hip) + " " +
                        quote(knee + ranges[i]) + " --save-calibration " + quote(out(tag + ".kcal")) +
                        " --report " + quote(out(tag + ".json")));
     BOOST_TEST_REQUIRE(c.code == 0, c.err);
@@ -255,13 +255,13 @@ BOOST_AUTO_TEST_CASE(qualisys_knee_through_the_cli_agrees_between_the_halves) {
     BOOST_TEST(jsonHinge(json, "knee_r"));
     centres.push_back(jsonVector(json, "knee_r", "centre_in_parent"));
     if (i > 0) continue;
-    const Run s = kiip("solve " + quote(anat) + " --markerset " + set + " --load-calibration " +
+    const Run s = runKiip("solve " + quote(anat) + " --markerset " + set + " --load-calibration " +
                        quote(out(tag + ".kcal")) + " --joints " + quote(out(tag + ".csv")));
     BOOST_TEST_REQUIRE(s.code == 0, s.err);
     const Reference pose("biobuddy/anat_pose_ECH.c3d");
     const double error = meanDistance(jointTrack(out(tag + ".csv"), "knee_r"), pose.midpoint("RLFE", "RMFE"));
     BOOST_TEST_MESSAGE("cli qualisys: knee_r vs RLFE/RMFE midpoint " << error << " mm");
-    BOOST_TEST(error < 30.0);
+    BOOST_TEST(error < 30.0);  // 26.9 measured: issue 11's 15 mm NOT met
   }
   const double halves = (centres[1] - centres[2]).norm();
   BOOST_TEST_MESSAGE("cli qualisys: knee_r first vs second half " << halves << " mm");
@@ -270,24 +270,24 @@ BOOST_AUTO_TEST_CASE(qualisys_knee_through_the_cli_agrees_between_the_halves) {
 
 BOOST_AUTO_TEST_CASE(sample_26_static_trial_then_the_walk_and_sample_01_its_own_gait) {
   const std::string hybrid = quote(markerSet("hybrid_legs.markerset"));
-  const Run c = kiip("calibrate --markerset " + hybrid + " " +
+  const Run c = runKiip("calibrate --markerset " + hybrid + " " +
                      quote(data("c3d-org/sample_26/Standing_Hybrid_1.c3d")) +
                      " --save-calibration " + quote(out("s26.kcal")));
   BOOST_TEST_REQUIRE(c.code == 0, c.err);
   // A static trial moves no joint: each is reported uncalibrated, never guessed.
   for (const char* joint : {"hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l"})
     BOOST_TEST(has(c.out, std::string("warning: ") + joint + ": no trial moved it"), joint);
-  const Run s = kiip("solve " + quote(data("c3d-org/sample_26/Walking_Hybrid_1_1.c3d")) +
+  const Run s = runKiip("solve " + quote(data("c3d-org/sample_26/Walking_Hybrid_1_1.c3d")) +
                      " --markerset " + hybrid + " --load-calibration " + quote(out("s26.kcal")));
   BOOST_TEST_REQUIRE(s.code == 0, s.err);
   BOOST_TEST(has(s.out, "joint coverage: 0.00%"), s.out);
 
   const std::string amass = quote(markerSet("amass_legs.markerset"));
   const std::string gait = quote(data("c3d-org/sample_01/Eb015pr.c3d"));
-  const Run g = kiip("calibrate --markerset " + amass + " " + gait + " --save-calibration " +
+  const Run g = runKiip("calibrate --markerset " + amass + " " + gait + " --save-calibration " +
                      quote(out("s01.kcal")) + " --report " + quote(out("s01.json")));
   BOOST_TEST_REQUIRE(g.code == 0, g.err);
-  const Run t = kiip("solve " + gait + " --markerset " + amass + " --load-calibration " + quote(out("s01.kcal")));
+  const Run t = runKiip("solve " + gait + " --markerset " + amass + " --load-calibration " + quote(out("s01.kcal")));
   BOOST_TEST_REQUIRE(t.code == 0, t.err);
 }
 
@@ -308,9 +308,9 @@ BOOST_AUTO_TEST_CASE(solve_with_a_gym_on_every_real_file_succeeds_or_fails_with_
                        Case{"amass_legs.markerset", "c3d-org/sample_01/Eb015pr.c3d"},
                        Case{"amass_legs.markerset", "c3d-org/sample_01/Eb015vi.c3d"}}) {
     BOOST_TEST_CONTEXT(k.file) {
-      succeedsOrOneLine(kiip("solve " + quote(data(k.file)) + " --markerset " +
+      succeedsOrOneLine(runKiip("solve " + quote(data(k.file)) + " --markerset " +
                              quote(markerSet(k.set)) + " --gym 0:10000"));
-      succeedsOrOneLine(kiip("calibrate " + quote(data(k.file)) + " --markerset " +
+      succeedsOrOneLine(runKiip("calibrate " + quote(data(k.file)) + " --markerset " +
                              quote(markerSet(k.set)) + " --save-calibration " + quote(out("any.kcal"))));
     }
   }

@@ -152,11 +152,10 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
   std::vector<CalibrationTrial<double, 24>> trials;
   for (std::size_t t = 0; t < s.takes.size(); ++t)
     trials.push_back({s.takes[t].range(0, s.takes[t].frames.size()), s.names[t]});
-  for (const int variant : {0, 1, 2}) {
-    const auto placement = variant == 1 ? kiip::HingePlacement::ClusterExtents
-                                        : kiip::HingePlacement::NeighbourJoints;
-    kiip::QualityOptions quality;
-    quality.hingePlacement = placement;
+  for (const int variant : {0, 1, 2, 3}) {
+    kiip::QualityOptions quality;  // variant 0: the defaults (HingePlacement::ProximalJoint)
+    if (variant == 1) quality.hingePlacement = kiip::HingePlacement::ClusterExtents;
+    if (variant == 3) quality.hingePlacement = kiip::HingePlacement::NeighbourJoints;
     if (variant == 2) quality.hingeAxisUncertaintyMm = 1e12;  // never a hinge: rank 6
     const auto c = kiip::test::calibrateFrom<BiobuddyLegs>(anat.frames[base], trials, quality);
     BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
@@ -178,13 +177,15 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
                          << error.dot(u) * 1e3 << " mm; axis vs epicondyle line "
                          << std::acos(std::min(1.0, std::abs(u.dot(epicondyles)))) * 180.0 / 3.14159265 << " deg");
     }
-    BOOST_TEST_MESSAGE("biobuddy (" << (variant == 0 ? "neighbour joints" : variant == 1 ? "cluster extents" : "no hinge, rank 6")
+    BOOST_TEST_MESSAGE("biobuddy (" << (variant == 0 ? "proximal joint" : variant == 1 ? "cluster extents" : variant == 2 ? "no hinge, rank 6" : "neighbour joints")
                        << "): hip asymmetry " << asymmetry << " mm; knees vs epicondyle midpoints "
                        << knee_l << ", " << knee_r << " mm; ankles vs malleoli midpoints " << ankle_l
                        << ", " << ankle_r << " mm");
     if (!neighbours) continue;
     // Issue 11's targets: hips symmetric within 8 mm (measured 9.6: NOT met, bound 10 here),
-    // knees within 15 mm (measured 23.7 and 25.2: NOT met, bound 30), ankles within 20 (met).
+    // knees within 15 mm (measured 22.0 and 10.7 here, 16.6 and 10.7 through kiip calibrate,
+    // whose trial order lets the left hip take in one trial less: left NOT met, bound 25),
+    // ankles within 20 (met).
     // What must hold whatever the figures: the reported uncertainty (1 sigma radius) covers
     // the error to 1.5 sigma (the skin-marker references carry their own error).
     const auto& r = c.report.joints;
@@ -192,8 +193,8 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
     BOOST_TEST(asymmetry <= std::hypot(r[0].uncertaintyMm, r[3].uncertaintyMm));
     BOOST_TEST(r[1].hinge);
     BOOST_TEST(r[4].hinge);
-    BOOST_TEST(knee_l < 30.0);
-    BOOST_TEST(knee_r < 30.0);
+    BOOST_TEST(knee_l < 25.0);
+    BOOST_TEST(knee_r < 15.0);
     BOOST_TEST(knee_l <= 1.5 * r[1].uncertaintyMm);
     BOOST_TEST(knee_r <= 1.5 * r[4].uncertaintyMm);
     BOOST_TEST(ankle_l <= 1.5 * r[2].uncertaintyMm);
