@@ -42,7 +42,7 @@ struct CalibrationTrial {
 /// proximal and the distal joint centres (the limb's mechanical axis); ClusterExtents: the
 /// middle of both limbs' markers projected on the axis. Measured on the three real knees of
 /// docs/accuracy.md (biobuddy left, right; Qualisys right), mean distance from the epicondyle
-/// midpoints: ProximalJoint 16.6, 10.7, 26.9 mm; NeighbourJoints 23.7, 25.2, 26.9 mm;
+/// midpoints: ProximalJoint 22.0, 10.7, 26.9 mm; NeighbourJoints 23.7, 25.2, 26.9 mm;
 /// ClusterExtents 59.8, 64.8, 73.6 mm (lateral clusters sit lateral of the knee).
 enum class HingePlacement : std::uint8_t { ProximalJoint, NeighbourJoints, ClusterExtents };
 
@@ -197,11 +197,12 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   }
 
   // Every frame of every trial, in order, with its trial index.
+  // Every stride-th frame of each trial, counted from the trial's first frame: the frames
+  // sampled (for the outlier thresholds and the templates) do not depend on the order in
+  // which the trials are given.
   auto each_frame = [&](std::size_t stride, auto&& f) {
-    std::size_t k = 0;
     for (std::size_t t = 0; t < trials.size(); ++t)
-      for (std::size_t i = 0; i < trials[t].frames.size(); ++i, ++k)
-        if (k % stride == 0) f(t, i, trials[t].frames[i]);
+      for (std::size_t i = 0; i < trials[t].frames.size(); i += stride) f(t, i, trials[t].frames[i]);
   };
 
   std::array<detail::ResidualHistogram, LC> first_residuals{};

@@ -183,9 +183,8 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
                        << ", " << ankle_r << " mm");
     if (!neighbours) continue;
     // Issue 11's targets: hips symmetric within 8 mm (measured 9.6: NOT met, bound 10 here),
-    // knees within 15 mm (measured 22.0 and 10.7 here, 16.6 and 10.7 through kiip calibrate,
-    // whose trial order lets the left hip take in one trial less: left NOT met, bound 25),
-    // ankles within 20 (met).
+    // knees within 15 mm (measured 22.0 and 10.7: left NOT met, bound 25), ankles within 20
+    // (met).
     // What must hold whatever the figures: the reported uncertainty (1 sigma radius) covers
     // the error to 1.5 sigma (the skin-marker references carry their own error).
     const auto& r = c.report.joints;
