@@ -278,6 +278,18 @@ BOOST_AUTO_TEST_CASE(markers_the_trials_lack_are_dropped_or_fail_naming_the_limb
                          "markers; dropped from it\n"), b4.out);
 }
 
+BOOST_AUTO_TEST_CASE(a_fullbody_marker_set_calibrates_from_two_ranges_of_a_synthetic_gym) {
+  const Run synth = runKiip("synth fb.c3d --markerset fb.markers --truth fb.csv --gym 8 --performance 3");
+  BOOST_TEST_REQUIRE(synth.code == 0, synth.err);
+  const Run r = runKiip("calibrate --markerset fb.markers fb.c3d:0:4 fb.c3d:4:8 --save-calibration fb.kcal");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  BOOST_TEST(has(r.out, "calibration: 2 trial(s), 960 frames"), r.out);
+  BOOST_TEST(has(slurp(in("fb.kcal")), "\ntopology FullBody\n"));
+  const Run solve = runKiip("solve fb.c3d --markerset fb.markers --load-calibration fb.kcal");
+  BOOST_TEST_REQUIRE(solve.code == 0, solve.err);
+  BOOST_TEST(has(solve.out, "joint coverage: 100.00% (21120 of 21120 joint-frames)"), solve.out);
+}
+
 BOOST_AUTO_TEST_CASE(failed_calibrations_are_one_line) {
   failed("calibrate --markerset abc.markers missing.trc --save-calibration x.kcal",
          "kiip calibrate: cannot open 'missing.trc' for reading");
