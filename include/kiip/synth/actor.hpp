@@ -43,6 +43,9 @@ struct ActorOptions {
   /// The performance walks over planted feet (the stance foot does not slide, the soles stay
   /// level) instead of gliding along a smooth path; for foot-contact and foot-planting work.
   bool plantedFeet = false;
+  /// The performance is an overground walk over planned footprints instead (synth/walk.hpp):
+  /// heel strike, foot flat with the foot exactly still, toe off; its stances are stances().
+  WalkOptions walk{};
 };
 
 enum class Segment { LeadIn, BasePose, Gym, Performance };
@@ -162,6 +165,14 @@ class Actor {
     return (body_.joints[detail::Fb::hip[0]] - body_.joints[detail::Fb::ankle[0]]).norm();
   }
   [[nodiscard]] const Body& body() const noexcept { return body_; }
+  /// The walk's stances (ground truth of the foot phases), in heel-strike order; empty
+  /// unless ActorOptions::walk is enabled.
+  [[nodiscard]] std::span<const Stance> stances() const noexcept {
+    return motion_.walking() ? std::span<const Stance>(motion_.walkPlan().stances())
+                             : std::span<const Stance>();
+  }
+  /// The walk's plan: foot poses at any time, sole points (heel, ball).
+  [[nodiscard]] const detail::WalkPlan& walkPlan() const noexcept { return motion_.walkPlan(); }
   /// The occlusion bursts, in time order, all inside the performance, none overlapping.
   [[nodiscard]] std::span<const OcclusionBurst> occlusionBursts() const noexcept {
     return bursts_;
@@ -220,7 +231,12 @@ inline Actor::Actor(const ActorOptions& options) : options_(options), rng_(optio
   if (layout_.total() > (std::size_t{1} << 31)) fail("synthetic actor: too many frames");
 
   body_ = Body::make(o.height);
-  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows, o.plantedFeet);
+  if (o.walk.enabled && o.plantedFeet)
+    fail("synthetic actor: walk and plantedFeet are two different performances; choose one");
+  if (o.walk.enabled && !(o.walk.speed >= 0.0 && o.walk.standSeconds >= 0.0 &&
+                          o.walk.rampSeconds > 0.0 && !std::isinf(o.walk.turnDegrees)))
+    fail("synthetic actor: walk's speed and standSeconds must be >= 0, rampSeconds positive");
+  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows, o.plantedFeet, o.walk);
 
   noise_ = o.noiseMm * 1e-3;
   wobble_axis_ = o.tissueMm * 1e-3 / std::sqrt(3.0);

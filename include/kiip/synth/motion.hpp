@@ -16,6 +16,7 @@
 #include "kiip/core/types.hpp"
 #include "kiip/synth/body.hpp"
 #include "kiip/synth/rng.hpp"
+#include "kiip/synth/walk.hpp"
 
 namespace kiip::synth {
 
@@ -139,8 +140,10 @@ class Motion {
   /// Set-up: draws parameters and integrates the performance's travel path. With
   /// `planted_feet` the travel is instead what the stance foot pushes: a foot on the floor
   /// stays where it is (a walk rather than a skate, for foot-contact work).
+  /// With `walk.enabled` the performance is instead an overground walk over planned
+  /// footprints (synth/walk.hpp): heel strike, foot flat with the foot exactly still, toe off.
   Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed, bool hinge_knees,
-         bool hinge_elbows, bool planted_feet = false);
+         bool hinge_elbows, bool planted_feet = false, const WalkOptions& walk = {});
 
   /// The pose at frame k (clamped to the last frame). Never allocates.
   void evaluate(std::size_t k, detail::Pose& pose) const noexcept;
@@ -154,6 +157,9 @@ class Motion {
   [[nodiscard]] bool frozen(std::size_t joint, std::size_t dof) const noexcept {
     return dof_scale_[joint][dof] == 0.0;
   }
+  /// Whether the performance is the planned walk, and its plan (stances, foot poses).
+  [[nodiscard]] bool walking() const noexcept { return walking_; }
+  [[nodiscard]] const detail::WalkPlan& walkPlan() const noexcept { return walk_; }
 
  private:
   struct Angles {
@@ -183,6 +189,13 @@ class Motion {
   double rest_ankle_height_ = 0.0;
   double soft_ = 0.008;  // metres: softness of the min over the two ankles' heights
   bool planted_feet_ = false;
+  bool walking_ = false;
+  detail::WalkPlan walk_;
+  std::vector<double> walk_drop_;  // metres the pelvis lowers, per performance frame
+
+  void walkRoot(double t, std::size_t frame, Angles& a) const noexcept;
+  void walkLegs(double t, detail::Pose& pose) const noexcept;
+  void planWalk(const WalkOptions& walk, const CounterRng& rng);
 
   [[nodiscard]] double heading(double t) const noexcept;
   void plantFeet();
@@ -195,7 +208,8 @@ class Motion {
 };
 
 inline Motion::Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed,
-                      bool hinge_knees, bool hinge_elbows, bool planted_feet)
+                      bool hinge_knees, bool hinge_elbows, bool planted_feet,
+                      const WalkOptions& walk)
     : body_(body), layout_(layout), planted_feet_(planted_feet) {
   using detail::Fb;
   using detail::Signal;
@@ -259,6 +273,128 @@ inline Motion::Motion(const Body& body, const detail::Layout& layout, std::uint6
     z += sz * dt / 3.0;
   }
   if (planted_feet_) plantFeet();
+  if (walk.enabled) planWalk(walk, rng);
+}
+
+inline void Motion::planWalk(const WalkOptions& walk, const CounterRng& rng) {
+  using detail::Fb;
+  const double seconds = static_cast<double>(layout_.performance) / layout_.rate;
+  walk_ = detail::WalkPlan(body_, walk, seconds, layout_.rate, layout_.performanceBegin(),
+                           rng.uniform(Stream::Path, 20), rng.uniform(Stream::Path, 21),
+                           rng.uniform(Stream::Path, 22), rng.uniform(Stream::Path, 23));
+  walking_ = true;
+  gait_frequency_ = 1.0 / walk_.stride();
+  gait_phase_ = walk_.gaitPhase(0.0);
+  // How far the pelvis must lower, frame by frame, for each leg to reach its foot without
+  // stretching past (1 - 3.5 %) of its length once walking (fully straight in the T-pose);
+  // then the largest need within +-0.1 s, smoothed by a raised cosine of that half-width, so
+  // the pelvis moves smoothly and every frame gets at least what it needs.
+  const std::size_t n = layout_.performance;
+  std::vector<double> need(n, 0.0);
+  walk_drop_.assign(n, 0.0);
+  detail::Pose pose;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / layout_.rate;
+    Angles a;
+    performanceAngles(t, k, a);
+    walkRoot(t, k, a);
+    forwardKinematics(a, pose);
+    const double e = detail::smootherstep(t / ramp_perform_);
+    for (std::size_t s = 0; s < 2; ++s) {
+      Mat3d r;
+      Vec3d ankle;
+      walk_.foot(static_cast<int>(s), t, r, ankle);
+      const double length = (body_.joints[Fb::knee[s]] - body_.joints[Fb::hip[s]]).norm() +
+                            (body_.joints[Fb::ankle[s]] - body_.joints[Fb::knee[s]]).norm();
+      const double reach = length * (1.0 - 0.035 * e);
+      const Vec3d to = pose.joints[Fb::hip[s]] - ankle;
+      const double across2 = to.x() * to.x() + to.z() * to.z();
+      const double up = reach * reach > across2 ? std::sqrt(reach * reach - across2) : 0.0;
+      need[k] = std::max(need[k], to.y() - up);
+    }
+  }
+  const auto w = static_cast<std::ptrdiff_t>(std::llround(0.1 * layout_.rate));
+  std::vector<double> envelope(n, 0.0);
+  const auto last = static_cast<std::ptrdiff_t>(n) - 1;
+  for (std::ptrdiff_t k = 0; k <= last; ++k)
+    for (std::ptrdiff_t j = std::max<std::ptrdiff_t>(0, k - w); j <= std::min(last, k + w); ++j)
+      envelope[static_cast<std::size_t>(k)] =
+          std::max(envelope[static_cast<std::size_t>(k)], need[static_cast<std::size_t>(j)]);
+  for (std::ptrdiff_t k = 0; k <= last; ++k) {
+    double sum = 0.0, weight = 0.0;
+    for (std::ptrdiff_t j = -w; j <= w; ++j) {
+      const std::ptrdiff_t i = std::clamp(k + j, std::ptrdiff_t{0}, last);
+      const double c = 0.5 * (1.0 + std::cos(detail::pi * static_cast<double>(j) /
+                                               static_cast<double>(w + 1)));
+      sum += c * envelope[static_cast<std::size_t>(i)];
+      weight += c;
+    }
+    walk_drop_[static_cast<std::size_t>(k)] = sum / weight;
+  }
+}
+
+inline void Motion::walkRoot(double t, std::size_t frame, Angles& a) const noexcept {
+  // The pelvis follows the walk's path and heading; it sways over the stance foot and lowers
+  // where a leg needs it (walk_drop_).
+  const auto p = walk_.pelvis(t);
+  const double walking = walk_.walking(t);
+  const double phase = detail::two_pi * gait_frequency_ * t + gait_phase_;
+  a.yaw += p[2] - heading(t);
+  const Vec3d left(std::cos(p[2]), 0.0, -std::sin(p[2]));
+  const double sway = 0.012 * scale_ * walking * std::cos(phase - 3.5);
+  const double drop = frame < walk_drop_.size() ? walk_drop_[frame] : 0.0;
+  a.offset = Vec3d(p[0], -drop, p[1]) + sway * left;
+}
+
+inline void Motion::walkLegs(double t, detail::Pose& pose) const noexcept {
+  // Each leg reaches its planned foot by two-bone IK from the hip, the knee bending towards
+  // the foot's forward direction (a hinge: the knee's local rotation is about one axis).
+  using detail::Fb;
+  const std::size_t root = static_cast<std::size_t>(FullBodyTraits::root);
+  auto frame = [](const Vec3d& along, const Vec3d& normal) {
+    Mat3d f;
+    f.col(0) = along;
+    f.col(1) = normal;
+    f.col(2) = along.cross(normal);
+    return f;
+  };
+  for (std::size_t s = 0; s < 2; ++s) {
+    Mat3d foot_rotation;
+    Vec3d target;
+    walk_.foot(static_cast<int>(s), t, foot_rotation, target);
+    const Vec3d& hip_b = body_.joints[Fb::hip[s]];
+    const Vec3d& knee_b = body_.joints[Fb::knee[s]];
+    const Vec3d& ankle_b = body_.joints[Fb::ankle[s]];
+    const double l1 = (knee_b - hip_b).norm(), l2 = (ankle_b - knee_b).norm();
+    const Vec3d hip = pose.joints[Fb::hip[s]];
+    const Vec3d to = target - hip;
+    const double d = std::min(to.norm(), (l1 + l2) * (1.0 - 1e-12));
+    const Vec3d u = to.normalized();
+    Vec3d w = foot_rotation * Vec3d::UnitZ();
+    w -= w.dot(u) * u;
+    w.normalize();
+    const double c = std::clamp((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0, 1.0);
+    const Vec3d knee = hip + l1 * (c * u + std::sqrt(std::max(0.0, 1.0 - c * c)) * w);
+    const Vec3d ankle = hip + d * u;
+    const Vec3d n = u.cross(w).normalized();
+    const Vec3d n_b = Vec3d(0.0, -1.0, 0.0).cross(Vec3d::UnitZ());
+    const Mat3d thigh = frame((knee - hip).normalized(), n) *
+                        frame((knee_b - hip_b).normalized(), n_b).transpose();
+    const Mat3d shin = frame((ankle - knee).normalized(), n) *
+                       frame((ankle_b - knee_b).normalized(), n_b).transpose();
+    const std::size_t ul = Fb::upper_leg[s], ll = Fb::lower_leg[s], ft = Fb::foot[s];
+    pose.R[ul] = thigh;
+    pose.R[ll] = shin;
+    pose.R[ft] = foot_rotation;
+    pose.d[ul] = hip - thigh * hip_b;
+    pose.d[ll] = knee - shin * knee_b;
+    pose.d[ft] = ankle - foot_rotation * ankle_b;
+    pose.joints[Fb::knee[s]] = knee;
+    pose.joints[Fb::ankle[s]] = ankle;
+    pose.local[Fb::hip[s]] = pose.R[root].transpose() * thigh;
+    pose.local[Fb::knee[s]] = thigh.transpose() * shin;
+    pose.local[Fb::ankle[s]] = shin.transpose() * foot_rotation;
+  }
 }
 
 inline void Motion::plantFeet() {
@@ -399,6 +535,13 @@ inline void Motion::evaluate(std::size_t k, detail::Pose& pose) const noexcept {
   else
     performanceAngles(static_cast<double>(k - layout_.performanceBegin()) / rate,
                       k - layout_.performanceBegin(), a);
+  if (performing && walking_) {
+    const double t = static_cast<double>(k - layout_.performanceBegin()) / rate;
+    walkRoot(t, k - layout_.performanceBegin(), a);
+    forwardKinematics(a, pose);
+    walkLegs(t, pose);
+    return;
+  }
   forwardKinematics(a, pose);
   if (performing && planted_feet_) levelFeet(pose);
   if (performing) {
