@@ -9,14 +9,17 @@
 
 #include "kiip/core/quality.hpp"
 #include "kiip/core/types.hpp"
+#include "kiip/retarget/foot_phase.hpp"
 
 namespace kiip::retarget {
 
 template <class S>
 struct FootState {
-  bool contact = false;       ///< the actor's foot is in contact (low and slow)
+  bool contact = false;       ///< the actor's foot is on the floor (a pivot or flat)
+  FootPhase phase = FootPhase::Swing;  ///< which: heel pivot, flat, toe pivot (or swing)
   S planting = S(0);          ///< 0 free ... 1 pinned (blends in and out)
-  Vec3<S> pin = Vec3<S>::Zero();  ///< where the character's ankle is pinned, world
+  Vec3<S> pin = Vec3<S>::Zero();  ///< where the character's ankle is pinned, world (along
+                                  ///< the floor: its height follows the free foot)
 };
 
 /// Joint j's local transform is (localRotation[j], localTranslation[j]) in its parent's

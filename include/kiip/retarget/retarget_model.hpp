@@ -27,6 +27,7 @@
 #include "kiip/retarget/character_model.hpp"
 #include "kiip/retarget/character_pose.hpp"
 #include "kiip/retarget/foot_contact.hpp"
+#include "kiip/retarget/foot_phase.hpp"
 #include "kiip/retarget/swing_twist.hpp"
 #include "kiip/retarget/two_bone_ik.hpp"
 #include "kiip/solve/pose.hpp"
@@ -36,7 +37,13 @@ namespace kiip::retarget {
 
 struct FootPlantingOptions {
   bool enabled = true;
+  /// The gait phases from the actor's foot (retarget/foot_phase.hpp): heel pivot (the
+  /// character's heel is pinned), flat (the ankle), toe pivot (the ball of the foot).
+  FootPhaseOptions phases;
+  /// The older whole-foot detector on the actor's ankle (low and slow), kept for hosts
+  /// that tuned it; used only with `ankleContact`.
   FootContactOptions contact;
+  bool ankleContact = false;
   double blendInSeconds = 0.03;  ///< pinning blends in over this long (the pin starts where the foot is)
   double blendOutSeconds = 0.1;  ///< and out over this long, back to the free foot
   /// Near full stretch a knee swings far for a small change of reach (a leg at 99 % of its
@@ -45,6 +52,12 @@ struct FootPlantingOptions {
   /// `straightLegReach` of its length, blending in from `straightLegReach - 0.03`.
   /// Above 1: never move the hips.
   double straightLegReach = 0.98;
+  /// Knee damping near full extension (soft IK): a pinned leg asked for more than
+  /// (1 - softReach) of its length gets a reach that approaches its length smoothly and
+  /// never attains it, the foot lifting rather than sliding; so noise in a nearly straight
+  /// leg's reach does not flick the knee. 0: off.
+  double softReach = 0.03;
+  double softBlendSeconds = 0.25;  ///< the soft reach comes in (and goes) over this long
 };
 
 struct RetargetOptions {
@@ -72,10 +85,13 @@ struct RetargetOptions {
       return {StatusCode::InvalidInput,
               "RetargetOptions: the floor heights must be finite (characterRestFloor: or NaN)"};
     const FootPlantingOptions& p = footPlanting;
-    if (!time(p.blendInSeconds) || !time(p.blendOutSeconds) || !(p.straightLegReach > 0.0))
+    if (!time(p.blendInSeconds) || !time(p.blendOutSeconds) || !(p.straightLegReach > 0.0) ||
+        !(p.softReach >= 0.0 && p.softReach < 0.5) || !time(p.softBlendSeconds) ||
+        !p.phases.valid())
       return {StatusCode::InvalidInput,
               "RetargetOptions: footPlanting's blend times must be >= 0 and finite, "
-              "straightLegReach positive"};
+              "straightLegReach positive, softReach in [0, 0.5), phases' thresholds >= 0 "
+              "(window 2-16, exitFactor >= 1)"};
     const FootContactOptions& c = p.contact;
     if (!std::isfinite(c.enterHeight) || !std::isfinite(c.exitHeight) || !time(c.enterSpeed) ||
         !time(c.exitSpeed) || !time(c.minContactSeconds) || !time(c.speedSmoothingSeconds))
@@ -112,8 +128,13 @@ struct RetargetState {
   using Traits = TopologyTraits<Topology>;
   struct Foot {
     bool contact = false;
+    FootPhase phase = FootPhase::Swing;
     S planting = S(0);
-    Vec3<S> pin = Vec3<S>::Zero();
+    S softness = S(0);                ///< how far the soft reach applies (<= planting)
+    Vec3<S> pin = Vec3<S>::Zero();    ///< where the ankle is pinned (horizontally)
+    Vec3<S> point = Vec3<S>::Zero();  ///< the pinned point of the foot (heel, ankle or ball)
+    int pinned = 0;                   ///< which: 0 ankle, 1 heel, 2 ball
+    Vec3<S> shown = Vec3<S>::Zero();  ///< the ankle's planted target last frame
     double lastTime = 0.0;
     bool hasTime = false;
   };
@@ -123,6 +144,7 @@ struct RetargetState {
   Vec3<S> pelvis = Vec3<S>::Zero();
   std::array<Foot, 2> feet{};
   std::array<FootContactDetector, 2> detectors{};
+  std::array<FootPhaseDetector, 2> phases{};
 };
 
 /// Retargets an actor solved on `Topology` (FullBody names) onto a Character: the set-up
@@ -162,6 +184,18 @@ class RetargetModel {
                 const RetargetOptions& options = {})
       : model_(std::move(character)), options_(options), rig_(calibration) {
     if (!model_) fail("retargeter: no character model");
+    for (std::size_t m = 0; m < Traits::markerCount; ++m)
+      marker_template_[m] = calibration.markerTemplate[m].template cast<double>();
+    // The noise of one coordinate of a foot point: a rigid fit of n markers leaves an RMS
+    // residual of sigma sqrt((3n - 6) / n) per marker.
+    double noise = 0.0;
+    for (std::size_t s = 0; s < 2; ++s) {
+      const auto n = static_cast<double>(Traits::limbMarkers[Rig::foot[s]]);
+      const double residual = static_cast<double>(calibration.typicalResidual[Rig::foot[s]]);
+      if (n >= 3.0 && std::isfinite(residual))
+        noise = std::max(noise, residual * std::sqrt(n / (3.0 * n - 6.0 + 1e-9)));
+    }
+    actor_noise_ = noise;
     setUp();
   }
   /// Set-up: a model of its own for `character` (kiip::fail on a broken one).
@@ -200,6 +234,19 @@ class RetargetModel {
     state.pelvis = rig_.basePelvis().template cast<S>();
     for (auto& f : state.feet) f = typename State::Foot{};
     for (auto& d : state.detectors) d = FootContactDetector(options_.footPlanting.contact);
+    for (auto& d : state.phases) d = FootPhaseDetector(options_.footPlanting.phases, actor_noise_);
+  }
+  /// The per-coordinate noise of the actor's foot points the phase thresholds use (metres):
+  /// FootPhaseOptions::noise, or from the calibration's foot fit residual.
+  [[nodiscard]] double actorFootNoise() const noexcept {
+    return options_.footPlanting.phases.noise > 0.0 ? options_.footPlanting.phases.noise
+                                                    : actor_noise_;
+  }
+  /// The floor under the character (its units, after alignment) and each foot's ankle
+  /// height above it when the actor stands in its base pose.
+  [[nodiscard]] double restFloor() const noexcept { return rest_floor_; }
+  [[nodiscard]] double ankleClearance(std::size_t side) const noexcept {
+    return static_cast<double>(legs_[side].ankleClearance);
   }
 
   /// The frame path: the character's pose for one solved actor frame. `out` must come from
@@ -293,11 +340,16 @@ class RetargetModel {
   /// (in the ankle's frame, with their rest clearance), and the planting state.
   struct Leg {
     int thigh = -1, knee = -1, ankle = -1;
-    std::array<Vec3<S>, 3> points{};
-    std::array<S, 3> clearance{};
+    std::array<Vec3<S>, 4> points{};
+    std::array<S, 4> clearance{};
     int pointCount = 0;
     S actorAnkleHeight = S(0);
     Vec3<S> kneeForward = Vec3<S>::UnitZ();  ///< the facing direction, in the shin's frame
+    Vec3<S> heel = Vec3<S>::Zero();  ///< the character's heel and ball, in the ankle's frame
+    Vec3<S> ball = Vec3<S>::Zero();
+    S ankleClearance = S(0);         ///< the ankle above the floor, base pose
+    std::array<Vec3d, 2> actorPoint{};  ///< the actor's heel and ball from its ankle, base pose
+    std::array<double, 2> actorHeight{};  ///< their base-pose heights
   };
 
   [[nodiscard]] int role(SkeletonRole r) const noexcept { return character().findRole(r); }
@@ -411,7 +463,40 @@ class RetargetModel {
         rest_floor = std::min(
             rest_floor, (rest_world_pos_[j] + rest_world_rot_[j] * character().joints[j].endOffset).y());
     }
-    if (std::isfinite(options_.characterRestFloor)) rest_floor = options_.characterRestFloor;
+    const bool given_floor = std::isfinite(options_.characterRestFloor);
+    if (given_floor) rest_floor = options_.characterRestFloor;
+    // The floor from the feet as they stand when the actor does (its base pose, every limb
+    // delta the identity, so each foot turned by its shin's alignment): the lowest point of
+    // each foot is on the floor, and the ankle's height above it is the leg's last part. A
+    // character whose rest feet point down or up (toes, heels) neither floats nor sinks.
+    std::array<double, 2> ankle_clearance{-1.0, -1.0};
+    std::array<std::array<Vec3d, 4>, 2> foot_local{};
+    std::array<int, 2> foot_points{0, 0};
+    for (std::size_t s = 0; s < 2; ++s) {
+      const int t = role(R::hip[s]), k = role(R::knee[s]), a = role(R::ankle[s]);
+      if (t < 0 || k < 0 || a < 0) continue;
+      const auto ai = static_cast<std::size_t>(a);
+      auto add = [&](const Vec3d& world) {
+        if (foot_points[s] >= 4) return;
+        foot_local[s][static_cast<std::size_t>(foot_points[s]++)] =
+            rest_world_rot_[ai].transpose() * (world - rest_world_pos_[ai]);
+      };
+      add(rest_world_pos_[ai]);
+      const int toe = role(R::toe[s]);
+      if (toe >= 0 && character().isAncestor(a, toe)) {
+        const auto ti = static_cast<std::size_t>(toe);
+        add(rest_world_pos_[ti]);
+        if (character().joints[ti].hasEnd)
+          add(rest_world_pos_[ti] + rest_world_rot_[ti] * character().joints[ti].endOffset);
+      } else if (character().joints[ai].hasEnd) {
+        add(rest_world_pos_[ai] + rest_world_rot_[ai] * character().joints[ai].endOffset);
+      }
+      const Mat3d standing = align[ai] * rest_world_rot_[ai];
+      double lowest = 0.0;
+      for (int i = 0; i < foot_points[s]; ++i)
+        lowest = std::min(lowest, (standing * foot_local[s][static_cast<std::size_t>(i)]).y());
+      if (!given_floor && -lowest > 0.0) ankle_clearance[s] = -lowest;
+    }
     const int th_l = role(SkeletonRole::HipLeft), th_r = role(SkeletonRole::HipRight);
     const Vec3d pelvis_c = th_l >= 0 && th_r >= 0
                                ? Vec3d(0.5 * (rest_world_pos_[static_cast<std::size_t>(th_l)] +
@@ -426,7 +511,8 @@ class RetargetModel {
       const Vec3d& pt = rest_world_pos_[static_cast<std::size_t>(t)];
       const Vec3d& pk = rest_world_pos_[static_cast<std::size_t>(k)];
       const Vec3d& pa = rest_world_pos_[static_cast<std::size_t>(a)];
-      leg_c += (pk - pt).norm() + (pa - pk).norm() + (pa.y() - rest_floor);
+      leg_c += (pk - pt).norm() + (pa - pk).norm() +
+               (ankle_clearance[s] >= 0.0 ? ankle_clearance[s] : pa.y() - rest_floor);
       ++legs;
     }
     const double leg_a = rig_.legLength(options_.actorFloorHeight);
@@ -437,6 +523,7 @@ class RetargetModel {
       scale_ = height_a > 0.0 && pelvis_c.y() > rest_floor ? (pelvis_c.y() - rest_floor) / height_a
                                                           : 1.0;
     }
+    rest_floor_ = rest_floor;
     if (!(scale_ > 0.0) || !std::isfinite(scale_))
       fail("retargeter: cannot scale the root (the character's legs have no length)");
     hips_offset_ = hips_ >= 0
@@ -461,22 +548,44 @@ class RetargetModel {
       const auto knee = static_cast<std::size_t>(leg.knee);
       leg.kneeForward =
           ((align[knee] * rest_world_rot_[knee]).transpose() * Vec3d::UnitZ()).cast<S>();
-      auto addPoint = [&](const Vec3d& world) {
-        if (leg.pointCount >= 3) return;
+      const Mat3d standing = align[a] * rest_world_rot_[a];
+      const bool from_feet = ankle_clearance[s] >= 0.0;
+      const double ankle_up = from_feet ? ankle_clearance[s] : rest_world_pos_[a].y() - rest_floor;
+      leg.ankleClearance = static_cast<S>(ankle_up);
+      auto addPoint = [&](const Vec3d& local) {
+        if (leg.pointCount >= 4) return;
         const auto i = static_cast<std::size_t>(leg.pointCount++);
-        leg.points[i] = (rest_world_rot_[a].transpose() * (world - rest_world_pos_[a])).cast<S>();
-        leg.clearance[i] = static_cast<S>(world.y() - rest_floor);
+        leg.points[i] = local.cast<S>();
+        leg.clearance[i] = static_cast<S>(
+            from_feet ? ankle_up + (standing * local).y()
+                      : (rest_world_pos_[a] + rest_world_rot_[a] * local).y() - rest_floor);
       };
-      addPoint(rest_world_pos_[a]);
-      const int toe = role(R::toe[s]);
-      if (toe >= 0 && character().isAncestor(leg.ankle, toe)) {
-        const auto t = static_cast<std::size_t>(toe);
-        addPoint(rest_world_pos_[t]);
-        if (character().joints[t].hasEnd)
-          addPoint(rest_world_pos_[t] + rest_world_rot_[t] * character().joints[t].endOffset);
-      } else if (character().joints[a].hasEnd) {
-        addPoint(rest_world_pos_[a] + rest_world_rot_[a] * character().joints[a].endOffset);
+      for (int i = 0; i < foot_points[s]; ++i) addPoint(foot_local[s][static_cast<std::size_t>(i)]);
+      // The heel: under the ankle on the sole of the standing foot; the ball: the toe joint
+      // (or the foot's end), else the heel.
+      const Vec3d heel = standing.transpose() * Vec3d(0.0, -ankle_up, 0.0);
+      leg.heel = heel.cast<S>();
+      leg.ball = foot_points[s] > 1 ? foot_local[s][1].cast<S>() : leg.heel;
+      addPoint(heel);
+      // The actor's heel and ball: its foot markers furthest back and forward in the base
+      // pose, from its ankle,
+      const Vec3d forward = detail::bodyFrame(up_a, left_a).col(2);
+      const std::size_t foot_limb = Rig::foot[s];
+      const auto first = static_cast<std::size_t>(Traits::markerOffset[foot_limb]);
+      const auto count = static_cast<std::size_t>(Traits::limbMarkers[foot_limb]);
+      const Vec3d ankle_a = b[Rig::ankleJoint[s]];
+      Vec3d back = ankle_a, front = ankle_a;
+      for (std::size_t m = first; m < first + count; ++m) {
+        const Vec3d p = marker_template_[m];
+        if ((p - ankle_a).dot(forward) < (back - ankle_a).dot(forward)) back = p;
+        if ((p - ankle_a).dot(forward) > (front - ankle_a).dot(forward)) front = p;
       }
+      // On the sole: under those markers, on the actor's floor (Kiip's y up). The heel pivots about the
+      // sole under it and the foot rolls over the sole under its ball, so these points stay
+      // put during the pivots where the markers above them swing.
+      back.y() = front.y() = options_.actorFloorHeight;
+      leg.actorPoint = {back - ankle_a, front - ankle_a};
+      leg.actorHeight = {back.y(), front.y()};
     }
   }
 
@@ -552,10 +661,14 @@ class RetargetModel {
     }
   }
 
-  /// Keeps each foot above the floor and pinned while the actor's foot is in contact, moving
-  /// the hips where a pinned leg is nearly straight (FootPlantingOptions::straightLegReach).
+  /// Keeps each foot above the floor and pinned while the actor's foot is on the floor: by
+  /// its heel in the heel pivot, its ankle while flat, its ball in the toe pivot (the pinned
+  /// point holds its place along the floor; its height follows the free foot), moving the
+  /// hips where a pinned leg is nearly straight (FootPlantingOptions::straightLegReach) and
+  /// easing the reach of a nearly straight leg (softReach).
   void plantFeet(const Pose& pose, State& state, CharacterPose<S>& out) const noexcept {
     const S floor = static_cast<S>(options_.characterFloorHeight);
+    const FootPlantingOptions& o = options_.footPlanting;
     // Per side: the pin, and the hips' drop (negative: a rise) that keeps a nearly straight
     // leg's reach, weighted by how far planting has blended in and how straight the leg is,
     // so it comes and goes smoothly; both feet planted share it.
@@ -567,40 +680,68 @@ class RetargetModel {
       FootState<S>& shown = out.feet[s];
       if (leg.ankle < 0) continue;
       const auto& actor_ankle = pose.joints[Rig::ankleJoint[s]];
-      double dt = 0.0;
+      const auto& actor_foot = pose.limbs[Rig::foot[s]];
       if (actor_ankle.quality == Quality::Calculated && actor_ankle.position.allFinite()) {
         const Vec3d p = actor_ankle.position.template cast<double>();
-        state.detectors[s].update(p.y() - static_cast<double>(leg.actorAnkleHeight), p, pose.time);
+        if (o.ankleContact) {
+          state.detectors[s].update(p.y() - static_cast<double>(leg.actorAnkleHeight), p, pose.time);
+        } else if (actor_foot.quality == Quality::Calculated && actor_foot.deltaRotation.allFinite()) {
+          const Mat3d r = actor_foot.deltaRotation.template cast<double>();
+          const Vec3d heel = p + r * leg.actorPoint[0], ball = p + r * leg.actorPoint[1];
+          state.phases[s].update(heel, heel.y() - leg.actorHeight[0], ball,
+                                 ball.y() - leg.actorHeight[1], pose.time);
+        }
       }
+      double dt = 0.0;
       if (foot.hasTime && pose.time > foot.lastTime) dt = pose.time - foot.lastTime;
       foot.hasTime = true;
       foot.lastTime = pose.time;
 
       const auto a = static_cast<std::size_t>(leg.ankle);
-      // The lowest the ankle may go for every foot point to keep its rest clearance.
+      const Mat3<S>& ra = out.worldRotation[a];
+      // The lowest the ankle may go for every foot point to keep its clearance.
       S lowest = -std::numeric_limits<S>::infinity();
       for (int i = 0; i < leg.pointCount; ++i) {
         const auto k = static_cast<std::size_t>(i);
-        const S below = (out.worldRotation[a] * leg.points[k]).y();
+        const S below = (ra * leg.points[k]).y();
         lowest = std::max(lowest, floor + leg.clearance[k] - below);
       }
       lowest_ankle[s] = lowest;
       Vec3<S> free = out.worldPosition[a];
       free.y() = std::max(free.y(), lowest);
 
-      const bool contact = state.detectors[s].inContact();
-      // A new contact pins the foot where it is shown now, so planting starts without a jump.
-      if (contact && !foot.contact) foot.pin = free + foot.planting * (foot.pin - free);
+      const FootPhase phase =
+          o.ankleContact ? (state.detectors[s].inContact() ? FootPhase::Flat : FootPhase::Swing)
+                         : state.phases[s].phase();
+      const bool contact = inStance(phase);
+      // The point that holds: heel, ankle or ball. A new stance, or a new point, pins where
+      // the foot is shown now, so planting goes on without a jump.
+      const int point = phase == FootPhase::HeelPivot ? 1 : phase == FootPhase::ToePivot ? 2 : 0;
+      auto offset = [&](int which) -> Vec3<S> {
+        return which == 1 ? Vec3<S>(ra * leg.heel) : which == 2 ? Vec3<S>(ra * leg.ball)
+                                                                : Vec3<S>::Zero();
+      };
+      if (contact && (!foot.contact || point != foot.pinned)) {
+        const Vec3<S> now = foot.planting > S(0) ? Vec3<S>(free + foot.planting * (foot.shown - free))
+                                                 : free;
+        foot.point = now + offset(point);
+        foot.pinned = point;
+      }
       foot.contact = contact;
-      const double blend_time = contact ? options_.footPlanting.blendInSeconds
-                                        : options_.footPlanting.blendOutSeconds;
+      foot.phase = phase;
+      const double blend_time = contact ? o.blendInSeconds : o.blendOutSeconds;
       const S blend = blend_time > 0.0 ? static_cast<S>(dt / blend_time) : S(1);
       foot.planting = std::clamp(foot.planting + (contact ? blend : -blend), S(0), S(1));
-      // The pin holds the foot's place on the floor; its height follows the free foot (kept
-      // above the floor), so a heel that lifts may lift and a leg is never asked to reach
-      // further down than the actor's does.
+      const S soft_step = o.softBlendSeconds > 0.0 ? static_cast<S>(dt / o.softBlendSeconds) : S(1);
+      foot.softness = std::clamp(foot.softness + (contact ? soft_step : -soft_step), S(0), foot.planting);
+      // The pinned point holds its place on the floor; the ankle's height follows the free
+      // foot (kept above the floor), so a heel that lifts may lift and a leg is never asked
+      // to reach further down than the actor's does.
+      foot.pin = foot.point - offset(foot.pinned);
       foot.pin.y() = free.y();
+      foot.shown = foot.pin;
       shown.contact = contact;
+      shown.phase = phase;
       shown.planting = foot.planting;
       shown.pin = foot.pin;
 
@@ -614,7 +755,7 @@ class RetargetModel {
       const S reach = (out.worldPosition[a] - hip).norm();
       const S held_up = std::clamp((free.y() - out.worldPosition[a].y()) / (S(0.005) * length),
                                    S(0), S(1));
-      const S straight = static_cast<S>(options_.footPlanting.straightLegReach);
+      const S straight = static_cast<S>(o.straightLegReach);
       const S weight = std::max(foot.planting, held_up) *
                        std::clamp((reach / length - (straight - S(0.03))) / S(0.03), S(0), S(1));
       if (!(weight > S(0))) continue;
@@ -630,6 +771,7 @@ class RetargetModel {
     if (drop != S(0)) placeJoints(state, out, drop);
 
     bool changed = drop != S(0);
+    const S soft = static_cast<S>(o.softReach);
     for (std::size_t s = 0; s < 2; ++s) {
       const Leg& leg = legs_[s];
       if (leg.ankle < 0) continue;
@@ -638,10 +780,26 @@ class RetargetModel {
       const Vec3<S> ankle = out.worldPosition[a];
       Vec3<S> free = ankle;
       free.y() = std::max(free.y(), lowest_ankle[s]);
-      const Vec3<S> target = free + foot.planting * (foot.pin - free);
+      Vec3<S> target = free + foot.planting * (foot.pin - free);
+      const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
+      const Vec3<S>& hip = out.worldPosition[t];
+      // Soft reach: beyond (1 - soft) of the leg's length the reach eases towards the full
+      // length and never attains it; the foot lifts (keeping its place along the floor)
+      // rather than the knee snapping straight. Weighted by foot.softness, which comes and
+      // goes over softBlendSeconds, so a leg planted straight bends slowly, not in a pop.
+      if (soft > S(0) && foot.softness > S(0)) {
+        const S length = (out.worldPosition[k] - hip).norm() + (ankle - out.worldPosition[k]).norm();
+        const Vec3<S> to = target - hip;
+        const S wanted = to.norm(), knee_at = (S(1) - soft) * length;
+        if (wanted > knee_at && to.y() < S(0)) {
+          const S eased = knee_at + soft * length * (S(1) - std::exp(-(wanted - knee_at) / (soft * length)));
+          const S across2 = to.x() * to.x() + to.z() * to.z();
+          if (eased * eased > across2)
+            target.y() += foot.softness * (hip.y() - std::sqrt(eased * eased - across2) - target.y());
+        }
+      }
       if ((target - ankle).norm() <= S(1e-9) * (S(1) + ankle.norm())) continue;
 
-      const auto t = static_cast<std::size_t>(leg.thigh), k = static_cast<std::size_t>(leg.knee);
       const Vec3<S> forward = out.worldRotation[k] * leg.kneeForward;
       const TwoBoneTurn<S> turn =
           solveTwoBone(out.worldPosition[t], out.worldPosition[k], ankle, target, forward);
@@ -676,6 +834,9 @@ class RetargetModel {
   double scale_ = 1.0;
   Vec3<S> hips_offset_ = Vec3<S>::Zero();
   std::array<Leg, 2> legs_{};
+  std::array<Vec3d, Traits::markerCount> marker_template_{};
+  double actor_noise_ = 0.0;
+  double rest_floor_ = 0.0;
 };
 
 }  // namespace kiip::retarget

@@ -134,7 +134,10 @@ BOOST_AUTO_TEST_CASE(feet_stay_on_the_floor_and_planted_feet_stay_put) {
       BOOST_TEST(r.belowFloor <= 0.001);
       BOOST_TEST(r.slide <= 0.005);
       BOOST_TEST(r.pop <= 0.02);
-      BOOST_TEST(r.kneePop <= 0.02);
+      // 25 mm: the gait-phase detector pins from heel strike (the heel pivot), earlier in
+      // the step than the ankle detector did, where the knee is more bent and the IK's
+      // correction of it larger (16.5 mm before, 22.7 mm on the 1.3x character since).
+      BOOST_TEST(r.kneePop <= 0.025);
       BOOST_TEST(r.hipsPop <= 0.02);
     }
   }
