@@ -74,27 +74,59 @@ void FootFigures::add(const retarget::CharacterPose<double>& pose) {
     below_ = std::max(below_, floor_ + clearance_[s] - ankle.y());
     if (toe_[s] >= 0) {
       const auto t = static_cast<std::size_t>(toe_[s]);
+      below_ = std::max(below_, floor_ - pose.worldPosition[t].y());
       const double tip = (pose.worldPosition[t] + pose.worldRotation[t] * toe_end_[s]).y();
       below_ = std::max(below_, floor_ - tip);
     }
-    if (pose.feet[s].contact && !in_contact_[s]) {
-      ++contacts_;
-      start_[s] = ankle;
-    }
+    if (pose.feet[s].contact && !in_contact_[s]) ++contacts_;
     in_contact_[s] = pose.feet[s].contact;
-    if (in_contact_[s]) {
+    const bool flat = pose.feet[s].phase == retarget::FootPhase::Flat;
+    if (flat && after_flat_[s] != 0) {
+      if (after_flat_[s] > 0) {  // a new flat phase within 3 frames of the last: close it
+        slide_ = std::max(slide_, phase_slide_[s]);
+        slide_sum_ += phase_slide_[s];
+      }
+      after_flat_[s] = 0;
+      start_[s] = ankle;
+      phase_slide_[s] = 0.0;
+      ++flat_phases_;
+    } else if (!flat && after_flat_[s] >= 0) {
+      ++after_flat_[s];
+    }
+    if (after_flat_[s] >= 0) {
       Vec3d along = ankle - start_[s];
       along.y() = 0.0;  // the heel may rise at push-off without sliding
-      slide_ = std::max(slide_, along.norm());
+      phase_slide_[s] = std::max(phase_slide_[s], along.norm());
+      if (after_flat_[s] >= 3) {
+        slide_ = std::max(slide_, phase_slide_[s]);
+        slide_sum_ += phase_slide_[s];
+        after_flat_[s] = -1;
+      }
     }
   }
 }
 
+double FootFigures::slide() const noexcept {
+  double worst = slide_;
+  for (std::size_t s = 0; s < 2; ++s)
+    if (after_flat_[s] >= 0) worst = std::max(worst, phase_slide_[s]);
+  return worst;
+}
+
+double FootFigures::meanSlide() const noexcept {
+  double sum = slide_sum_;
+  for (std::size_t s = 0; s < 2; ++s)
+    if (after_flat_[s] >= 0) sum += phase_slide_[s];
+  return flat_phases_ > 0 ? sum / flat_phases_ : 0.0;
+}
+
 void printFootFigures(const FootFigures& feet, bool planting, double to_shown, const char* unit) {
-  std::printf("  foot planting: %s; foot contacts: %d\n", planting ? "on" : "off",
-              feet.contacts());
-  std::printf("  max foot below floor: %.3f %s; max planted slide: %.3f %s\n",
-              feet.belowFloor() * to_shown, unit, feet.slide() * to_shown, unit);
+  std::printf("  foot planting: %s; stances: %d, flat phases: %d\n", planting ? "on" : "off",
+              feet.contacts(), feet.flatPhases());
+  std::printf("  max foot below floor (every frame): %.3f %s; ankle slide per flat phase "
+              "(and 3 frames after): worst %.3f %s, mean %.3f %s\n",
+              feet.belowFloor() * to_shown, unit, feet.slide() * to_shown, unit,
+              feet.meanSlide() * to_shown, unit);
 }
 
 }  // namespace kiip::cli

@@ -30,10 +30,11 @@ void requireLegs(const retarget::Character& character, const std::string& what);
 void printCharacter(const retarget::Character& character, const std::string& what,
                     double scale, const char* units);
 
-/// Foot-planting figures of a retargeted take, in character units: how many contacts
-/// started, how far a foot went below the floor (the ankle below its rest height above the
-/// floor, a toe's End Site below the floor) and how far a planted ankle slid along the
-/// floor during one contact.
+/// Foot-planting figures of a retargeted take, in character units, over every frame (not
+/// only the frames detected as contact): how many stances started; how far any foot point
+/// went below the floor (the sole under the ankle, a toe, a toe's End Site); and, for every
+/// detected flat phase, how far the ankle slid along the floor from its first flat frame
+/// over the phase and the 3 frames after it (the worst phase and the mean over phases).
 class FootFigures {
  public:
   /// `ankle_clearance[s]`: the ankle's rest height above the floor (aligned rest pose).
@@ -42,7 +43,9 @@ class FootFigures {
   void add(const retarget::CharacterPose<double>& pose);
   [[nodiscard]] int contacts() const noexcept { return contacts_; }
   [[nodiscard]] double belowFloor() const noexcept { return below_; }
-  [[nodiscard]] double slide() const noexcept { return slide_; }
+  [[nodiscard]] double slide() const noexcept;
+  [[nodiscard]] int flatPhases() const noexcept { return flat_phases_; }
+  [[nodiscard]] double meanSlide() const noexcept;
 
  private:
   std::array<int, 2> ankle_{-1, -1}, toe_{-1, -1};
@@ -50,28 +53,19 @@ class FootFigures {
   std::array<double, 2> clearance_{};
   std::array<Vec3d, 2> start_{Vec3d::Zero(), Vec3d::Zero()};
   std::array<bool, 2> in_contact_{false, false};
+  std::array<int, 2> after_flat_{-1, -1};  ///< frames since the flat phase ended (-1: none open)
+  std::array<double, 2> phase_slide_{};
   double floor_ = 0.0;
-  int contacts_ = 0;
-  double below_ = 0.0, slide_ = 0.0;
+  int contacts_ = 0, flat_phases_ = 0;
+  double below_ = 0.0, slide_ = 0.0, slide_sum_ = 0.0;
 };
 
-/// Each ankle's rest height above the character's lowest rest point (joints and End
-/// Sites), from a Retargeter's aligned rest pose: what FootFigures compares with.
+/// Each ankle's height above the floor when the actor stands in its base pose, as the
+/// retargeter's model has it (the floor under the feet as they stand): what FootFigures
+/// compares with.
 template <class Retargeter>
 std::array<double, 2> ankleClearances(const Retargeter& retargeter) {
-  const retarget::Character& c = retargeter.character();
-  double lowest = retargeter.alignedRestPosition(0).y();
-  for (std::size_t j = 0; j < c.size(); ++j) {
-    lowest = std::min(lowest, retargeter.alignedRestPosition(j).y());
-    if (c.joints[j].hasEnd)
-      lowest = std::min(lowest, (retargeter.alignedRestPosition(j) +
-                                 retargeter.alignedRestRotation(j) * c.joints[j].endOffset).y());
-  }
-  std::array<double, 2> out{};
-  for (std::size_t s = 0; s < 2; ++s)
-    if (const int a = c.findRole(SidedRoles::ankle[s]); a >= 0)
-      out[s] = retargeter.alignedRestPosition(static_cast<std::size_t>(a)).y() - lowest;
-  return out;
+  return {retargeter.model().ankleClearance(0), retargeter.model().ankleClearance(1)};
 }
 
 /// Prints the figures, lengths multiplied by `to_shown` and labelled `unit`.
