@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
-// kiip_retarget_trace: the synthetic actor walks over planted feet, is calibrated, solved and
-// retargeted onto a character of other proportions with and without foot planting, and one
-// foot's contact trace is written as an SVG plot (docs/images/foot_contact_trace.svg).
+// kiip_retarget_trace: the synthetic actor walks overground (heel strike, foot flat, toe off;
+// 1 mm marker noise), is calibrated, solved and retargeted onto a character of other
+// proportions with and without foot planting, and one foot's gait phases, heights and slide
+// are written as an SVG plot (docs/images/foot_contact_trace.svg).
 //
 //   kiip_retarget_trace [OUT.svg] [--foot l|r] [--from SECONDS] [--seconds SECONDS]
 //
-// Every value plotted comes from the library. The retargeter keeps its contact detectors
-// private, so the actor's ankle height and smoothed speed come from a second
-// FootContactDetector fed exactly as the retargeter feeds its own; its contact state is
-// checked frame by frame against CharacterPose::feet, and the run fails if they differ.
+// Every value plotted comes from the library: the heights and fitted speeds of the actor's
+// heel and ball from the retargeter's own FootPhaseDetector (Retargeter::state()), the
+// phases from CharacterPose::feet, the true flat phases from the actor (Actor::stances()).
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/retarget/actor_rig.hpp>
 #include <kiip/retarget/retargeter.hpp>
@@ -41,9 +41,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// One frame of the plotted foot.
 struct Sample {
   double time = 0.0;      ///< seconds since the performance began
-  double height = kNaN;   ///< actor ankle above its base-pose height, m
-  double speed = kNaN;    ///< the detector's smoothed ankle speed, m/s
-  bool contact = false;   ///< CharacterPose::feet[s].contact
+  double height = kNaN;   ///< actor heel (sole) above its base-pose height, averaged, m
+  double ballHeight = kNaN;
+  double speed = kNaN;    ///< the detector's fitted horizontal heel speed, m/s
+  double ballSpeed = kNaN;
+  bool contact = false;   ///< CharacterPose::feet[s].phase is Flat
   double planting = 0.0;  ///< CharacterPose::feet[s].planting
   double slidePlanted = kNaN;  ///< character ankle's travel along the floor since the contact began, m
   double slideFree = kNaN;     ///< the same without foot planting
@@ -237,9 +239,9 @@ int main(int argc, char** argv) {
   }
   if (!(seconds > 0.0) || !(from >= 0.0)) return usage();
 
-  // The actor of the foot-planting tests: a 10 s walk over planted feet, 0.5 mm noise.
-  const kiip::synth::Actor actor({.seed = 5, .gymSeconds = 12.0, .performanceSeconds = 10.0,
-                                  .noiseMm = 0.5, .plantedFeet = true});
+  // The walk of the foot-planting tests: 10 s overground at 1.3 m/s, 1 mm marker noise.
+  const kiip::synth::Actor actor({.seed = 2, .gymSeconds = 12.0, .performanceSeconds = 10.0,
+                                  .noiseMm = 1.0, .walk = {.enabled = true, .speed = 1.3}});
   kiip::MarkerFrame<double, 62> base, frame;
   actor.frame(actor.basePoseFrame(), base);
   const auto gym = kiip::synth::gymFrames<double>(actor);
@@ -264,11 +266,7 @@ int main(int argc, char** argv) {
   rt::Retargeter<double> unplanted(character, calibration, off);
   rt::CharacterPose<double> a = planted.makePose(), b = unplanted.makePose();
 
-  // The retargeter's own detector input: the ankle above its base-pose height.
   using Rig = rt::ActorRig<FullBody>;
-  const Rig rig(calibration);
-  std::array<rt::FootContactDetector, 2> detectors{rt::FootContactDetector(on.footPlanting.contact),
-                                                   rt::FootContactDetector(on.footPlanting.contact)};
   std::array<std::size_t, 2> ankle{};
   for (std::size_t s = 0; s < 2; ++s)
     ankle[s] = static_cast<std::size_t>(character.findRole(kiip::SidedRoles::ankle[s]));
@@ -277,8 +275,8 @@ int main(int argc, char** argv) {
   std::vector<Sample> samples;
   std::array<Slides, 2> take{};
   std::array<bool, 2> in_contact{false, false};
-  std::array<Vec3d, 2> start_planted{}, start_free{}, start_actor{};
-  long disagreements = 0, foot_frames = 0;
+  const std::array<Vec3d, 2> zero{Vec3d::Zero(), Vec3d::Zero()};
+  std::array<Vec3d, 2> start_planted = zero, start_free = zero, start_actor = zero;
   kiip::ActorPose<double, FullBody> pose;
   for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
     actor.frame(k, frame);
@@ -289,16 +287,10 @@ int main(int argc, char** argv) {
     sample.time = pose.time - start_time;
     for (std::size_t s = 0; s < 2; ++s) {
       const auto& actor_ankle = pose.joints[Rig::ankleJoint[s]];
-      double height = kNaN;
-      if (actor_ankle.quality == Quality::Calculated && actor_ankle.position.allFinite()) {
-        height = actor_ankle.position.y() - rig.base[Rig::ankleJoint[s]].y();
-        detectors[s].update(height, actor_ankle.position, pose.time);
-      }
-      ++foot_frames;
-      if (detectors[s].inContact() != a.feet[s].contact) ++disagreements;
+      const rt::FootPhaseDetector& detector = planted.state().phases[s];
 
-      // Slide as the tests measure it: travel along the floor since the contact began.
-      const bool contact = a.feet[s].contact;
+      // Slide as the tests measure it: travel along the floor since the flat phase began.
+      const bool contact = a.feet[s].phase == rt::FootPhase::Flat;
       if (contact && !in_contact[s]) {
         ++take[s].contacts;
         start_planted[s] = a.worldPosition[ankle[s]];
@@ -316,8 +308,10 @@ int main(int argc, char** argv) {
         take[s].actor = std::max(take[s].actor, slide_actor);
       }
       if (s != side) continue;
-      sample.height = height;
-      sample.speed = detectors[s].speed();
+      sample.height = detector.height(0);
+      sample.ballHeight = detector.height(1);
+      sample.speed = detector.speed(0);
+      sample.ballSpeed = detector.speed(1);
       sample.contact = contact;
       sample.planting = a.feet[s].planting;
       sample.slidePlanted = slide_planted;
@@ -326,13 +320,11 @@ int main(int argc, char** argv) {
     }
     samples.push_back(sample);
   }
-  if (disagreements > 0) {
-    std::fprintf(stderr,
-                 "kiip_retarget_trace: the trace's detector disagrees with the retargeter's "
-                 "contact on %ld of %ld foot-frames\n",
-                 disagreements, foot_frames);
-    return 1;
-  }
+  // The true flat phases of the plotted foot (seconds since the performance began).
+  std::vector<std::array<double, 2>> truth;
+  for (const auto& st : actor.stances())
+    if (static_cast<std::size_t>(st.side) == side)
+      truth.push_back({st.initial ? 0.0 : st.footFlat, st.heelOff});
 
   // The plotted window: samples [first, last).
   const double to = std::min(from + seconds, samples.back().time);
@@ -358,56 +350,72 @@ int main(int argc, char** argv) {
     if (std::isfinite(s.slidePlanted)) window.planted = std::max(window.planted, s.slidePlanted);
     if (std::isfinite(s.slideFree)) window.free = std::max(window.free, s.slideFree);
     if (std::isfinite(s.slideActor)) window.actor = std::max(window.actor, s.slideActor);
-    if (std::isfinite(s.height)) {
-      lowest = std::min(lowest, s.height);
-      highest = std::max(highest, s.height);
-    }
-    if (std::isfinite(s.speed)) fastest = std::max(fastest, s.speed);
+    for (double h : {s.height, s.ballHeight})
+      if (std::isfinite(h)) {
+        lowest = std::min(lowest, h);
+        highest = std::max(highest, h);
+      }
+    for (double v : {s.speed, s.ballSpeed})
+      if (std::isfinite(v)) fastest = std::max(fastest, v);
   }
 
-  const rt::FootContactOptions& c = on.footPlanting.contact;
+  const rt::FootPhaseDetector& detector = planted.state().phases[side];
+  const double exit_factor = on.footPlanting.phases.exitFactor;
+  const double enter_height = detector.enterHeight(), enter_speed = detector.enterSpeed();
   const char* const foot_name = side == 0 ? "left" : "right";
   Svg svg(from, to, 870);
   svg.text(Svg::left, 24, std::string("Foot contact and foot planting, ") + foot_name + " foot",
            "font-size=\"15\" font-weight=\"bold\"");
   svg.text(Svg::left, 44,
-           format("Synthetic actor walking over planted feet, 0.5 mm marker noise; kiip demo's "
-                  "character (0.85x, legs 0.9x, A-pose 40 deg), root scale %.3f.",
+           format("Synthetic actor walking overground at 1.3 m/s, 1 mm marker noise; kiip demo's "
+                  "character (0.85x, legs 0.9x, A-pose 40 deg), root scale %.3f. Shaded: detected "
+                  "flat; black bars: true flat.",
                   planted.scale()),
            "font-size=\"12\" fill=\"#404040\"");
-  // Ankle height, mm.
+  // Heel and ball heights, mm (cut at 60 mm: the swing is much higher, the thresholds low).
   {
-    const double lo = std::floor(std::min(-10.0, lowest * 1e3) / 10.0) * 10.0;
-    const double hi = std::ceil(std::max(c.exitHeight * 1e3 * 1.5, highest * 1e3) / 10.0) * 10.0;
+    const double lo = std::floor(std::min(-5.0, lowest * 1e3) / 5.0) * 5.0;
+    const double hi = std::min(60.0, std::ceil(std::max(20.0, highest * 1e3) / 10.0) * 10.0);
     const auto p = svg.panel(100, 170, lo, hi, niceStep(hi - lo, 5),
-                             "Actor ankle height above its base pose (mm)", bands, "%.0f");
-    svg.threshold(p, c.enterHeight * 1e3, "#e08a00");
-    svg.threshold(p, c.exitHeight * 1e3, "#c0392b");
+                             "Actor heel and ball (sole points) above their base pose, averaged "
+                             "over 3 frames (mm)",
+                             bands, "%.0f");
+    for (const auto& t : truth) {
+      const double a0 = std::max(svg.x(t[0]), Svg::left), a1 = std::min(svg.x(t[1]), Svg::left + Svg::plotWidth);
+      if (a1 > a0)
+        svg.raw(format("<rect x=\"%.1f\"", a0) + format(" y=\"%.1f\"", p.top + 2) +
+                format(" width=\"%.1f\" height=\"5\" fill=\"#202020\"/>\n", a1 - a0));
+    }
+    svg.threshold(p, enter_height * 1e3, "#e08a00");
+    svg.threshold(p, exit_factor * enter_height * 1e3, "#c0392b");
     svg.series(p, shown, [](const Sample& s) { return s.height * 1e3; }, "#1f3b73", 1.8);
-    svg.legend(p, {{"ankle height", "#1f3b73", false, false},
-                   {format("contact may start below %.0f mm", c.enterHeight * 1e3), "#e08a00", true, false},
-                   {format("ends above %.0f mm", c.exitHeight * 1e3), "#c0392b", true, false}});
+    svg.series(p, shown, [](const Sample& s) { return s.ballHeight * 1e3; }, "#8e44ad", 1.8);
+    svg.legend(p, {{"heel", "#1f3b73", false, false},
+                   {"ball", "#8e44ad", false, false},
+                   {format("down below %.1f mm", enter_height * 1e3), "#e08a00", true, false},
+                   {format("up above %.1f mm", exit_factor * enter_height * 1e3), "#c0392b", true, false}});
   }
-  // Smoothed speed, m/s (cut at 1.5 m/s: the swing is much faster, the thresholds are low).
+  // Fitted horizontal speeds, m/s (cut at 0.5 m/s).
   {
-    const double hi = std::min(1.5, std::max(1.0, std::ceil(fastest * 10.0) / 10.0));
+    const double hi = std::min(0.5, std::max(0.2, std::ceil(fastest * 10.0) / 10.0));
     const auto p = svg.panel(330, 140, 0.0, hi, niceStep(hi, 5),
-                             fastest > hi ? format("Actor ankle speed, smoothed (m/s; axis cut at %.1f)", hi)
-                                          : std::string("Actor ankle speed, smoothed (m/s)"),
+                             "Horizontal speed of heel and ball, least-squares line over 7 frames (m/s; axis cut at 0.5)",
                              bands, "%.2f");
-    svg.threshold(p, c.enterSpeed, "#e08a00");
-    svg.threshold(p, c.exitSpeed, "#c0392b");
+    svg.threshold(p, enter_speed, "#e08a00");
+    svg.threshold(p, exit_factor * enter_speed, "#c0392b");
     svg.series(p, shown, [](const Sample& s) { return s.speed; }, "#1f3b73", 1.8);
-    svg.legend(p, {{"speed", "#1f3b73", false, false},
-                   {format("start below %.2f m/s", c.enterSpeed), "#e08a00", true, false},
-                   {format("end above %.2f m/s", c.exitSpeed), "#c0392b", true, false}});
+    svg.series(p, shown, [](const Sample& s) { return s.ballSpeed; }, "#8e44ad", 1.8);
+    svg.legend(p, {{"heel", "#1f3b73", false, false},
+                   {"ball", "#8e44ad", false, false},
+                   {format("slow below %.3f m/s", enter_speed), "#e08a00", true, false},
+                   {format("fast above %.3f m/s", exit_factor * enter_speed), "#c0392b", true, false}});
   }
   // The character's slide, mm.
   {
     const double hi =
         std::max(5.0, std::ceil(std::max(window.free, window.actor) * 1e3 * 1.1 / 5.0) * 5.0);
     const auto p = svg.panel(530, 170, 0.0, hi, niceStep(hi, 5),
-                             "Character ankle: travel along the floor since the contact began (mm)",
+                             "Character ankle: travel along the floor since the flat phase began (mm)",
                              bands, "%.0f");
     svg.series(p, shown, [](const Sample& s) { return s.slideFree * 1e3; }, "#8e44ad", 2.4);
     svg.series(p, shown, [](const Sample& s) { return s.slideActor * 1e3; }, "#202020", 1.2,
@@ -420,7 +428,7 @@ int main(int argc, char** argv) {
     svg.legend(p, {{"actor's ankle x root scale", "#202020", true, false},
                    {"without foot planting", "#8e44ad", false, false},
                    {"with foot planting", "#1e8449", false, false},
-                   {"contact (detector)", "#dcebf7", false, true}});
+                   {"flat (detector)", "#dcebf7", false, true}});
   }
   // The planting weight.
   {
@@ -440,9 +448,9 @@ int main(int argc, char** argv) {
   const Slides both{take[0].contacts + take[1].contacts, std::max(take[0].planted, take[1].planted),
                     std::max(take[0].free, take[1].free)};
   const double both_actor = std::max(take[0].actor, take[1].actor);
-  std::printf("%s foot, %.1f to %.1f s: %d contacts, slide at most %.2f mm with foot planting, "
+  std::printf("%s foot, %.1f to %.1f s: %d flat phases, slide at most %.2f mm with foot planting, "
               "%.1f mm without (actor's ankle x root scale %.1f mm); whole take (%.0f s, both "
-              "feet): %d contacts, %.2f / %.1f / %.1f mm; root scale %.4f; wrote %s\n",
+              "feet): %d flat phases, %.2f / %.1f / %.1f mm; root scale %.4f; wrote %s\n",
               foot_name, from, to, window.contacts, window.planted * 1e3, window.free * 1e3,
               window.actor * 1e3, samples.back().time, both.contacts, both.planted * 1e3,
               both.free * 1e3, both_actor * 1e3, planted.scale(), path.c_str());
