@@ -14,6 +14,23 @@ bool stdoutIsTerminal() noexcept { return isatty(STDOUT_FILENO) == 1; }
 Progress::Progress(std::string_view label, std::size_t total)
     : label_(label), total_(total), enabled_(stdoutIsTerminal()) {}
 
+void chooseAxes(InputFile& in, std::optional<io::UpAxis> up) {
+  if (in.c3d) {
+    in.axes = io::c3dAxisMapping(*in.c3d, &in.axesNote);
+    in.axesSource = in.c3d->yScreen.empty() ? std::string("C3D default (no POINT:Y_SCREEN)")
+                                            : "POINT:Y_SCREEN " + in.c3d->yScreen;
+  } else {
+    in.axes = io::trcAxisMapping();
+    in.axesSource = "TRC default (OpenSim, y-up)";
+    in.axesNote.clear();
+  }
+  if (up) {
+    in.axes = {*up};
+    in.axesSource = std::string("--up ") + std::string(io::toString(*up));
+    in.axesNote.clear();
+  }
+}
+
 InputFile readInput(const std::string& path, std::optional<io::UpAxis> up) {
   InputFile in;
   in.path = path;
@@ -21,10 +38,6 @@ InputFile readInput(const std::string& path, std::optional<io::UpAxis> up) {
   if (ext == "c3d") {
     in.format = "C3D";
     io::C3dFile file = io::readC3d(path);
-    in.axes = io::c3dAxisMapping(file.info, &in.axesNote);
-    in.axesSource = file.info.yScreen.empty()
-                        ? std::string("C3D default (no POINT:Y_SCREEN)")
-                        : "POINT:Y_SCREEN " + file.info.yScreen;
     in.trajectories = std::move(file.trajectories);
     in.c3d = std::move(file.info);
   } else if (ext == "trc") {
@@ -32,16 +45,10 @@ InputFile readInput(const std::string& path, std::optional<io::UpAxis> up) {
     io::TrcHeader header;
     in.trajectories = io::readTrc(path, &header);
     in.trc = header;
-    in.axes = io::trcAxisMapping();
-    in.axesSource = "TRC default (OpenSim, y-up)";
   } else {
     throw UsageError("'" + path + "': the input must be a .c3d or .trc file");
   }
-  if (up) {
-    in.axes = {*up};
-    in.axesSource = std::string("--up ") + std::string(io::toString(*up));
-    in.axesNote.clear();
-  }
+  chooseAxes(in, up);
   return in;
 }
 

@@ -223,6 +223,11 @@ struct InputFile {
 /// an unreadable or malformed file is a kiip::Error (exit 1). `up` overrides the axes.
 InputFile readInput(const std::string& path, std::optional<io::UpAxis> up);
 
+/// Sets in.axes, in.axesSource and in.axesNote: from in.c3d's POINT:Y_SCREEN for a C3D
+/// file (in.c3d set), TRC's y-up otherwise, `up` when given. What readInput does once it
+/// has read the file; for readers that stream a file instead of holding it.
+void chooseAxes(InputFile& in, std::optional<io::UpAxis> up);
+
 /// The `--up` option's value, or nullopt when absent; UsageError when it is not y or z.
 inline std::optional<io::UpAxis> upOption(const Option& up) {
   if (!up.value) return std::nullopt;
