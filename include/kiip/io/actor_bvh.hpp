@@ -14,13 +14,14 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/config.hpp"
 #include "kiip/core/quality.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/io/bvh.hpp"
+#include "kiip/rotation/detail/kabsch_svd.hpp"
+#include "kiip/rotation/detail/qcp.hpp"
 #include "kiip/solve/pose.hpp"
 #include "kiip/topology/traits.hpp"
 
@@ -161,10 +162,13 @@ class ActorBvhWriter {
       const auto& limb = pose.limbs[l];
       if (limb.quality != Quality::Calculated || !limb.deltaRotation.allFinite()) return false;
       r = limb.deltaRotation.template cast<double>();
+      if (!(r.determinant() > 0.0)) return false;
       // Re-orthonormalise: a float pose's rotation is orthonormal only to float precision.
-      const Eigen::JacobiSVD<Mat3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      r = svd.matrixU() * svd.matrixV().transpose();
-      return r.determinant() > 0.0;
+      // Through the unit quaternion, not an SVD (a per-limb SVD per frame was most of the
+      // writer's time): for a matrix this close to a rotation both give the same rotation
+      // to the input's own precision.
+      r = Eigen::Quaterniond(r).normalized().toRotationMatrix();
+      return true;
     };
 
     const Traits& T = calibration_.topology;
@@ -234,10 +238,9 @@ class ActorBvhWriter {
       previousLocal_[b] = local;
       local_rotation[b] = Eigen::Quaterniond(local);
     }
-    builder_.addFrame((position[0] - restRootPosition_) * scale_,
-                      std::vector<Eigen::Quaterniond>(
-                          local_rotation.begin(),
-                          local_rotation.begin() + static_cast<std::ptrdiff_t>(bvhJoints_)));
+    rotations_.assign(local_rotation.begin(),
+                      local_rotation.begin() + static_cast<std::ptrdiff_t>(bvhJoints_));
+    builder_.addFrame((position[0] - restRootPosition_) * scale_, rotations_);
   }
 
   [[nodiscard]] const BvhFile& file() const noexcept { return builder_.file(); }
@@ -257,9 +260,13 @@ class ActorBvhWriter {
     rest_mean /= static_cast<double>(n);
     solved_mean /= static_cast<double>(n);
     Mat3d h = Mat3d::Zero();
-    for (std::size_t i = 0; i < n; ++i)
-      h += (rest[i] - rest_mean) * (solved[i] - solved_mean).transpose();
-    if (!rotationFrom(h, w)) return false;
+    double e0 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3d a = rest[i] - rest_mean, b = solved[i] - solved_mean;
+      h += a * b.transpose();
+      e0 += 0.5 * (a.squaredNorm() + b.squaredNorm());
+    }
+    if (!rotationFrom(h, e0, w)) return false;
     p = solved_mean - w * rest_mean;
     return true;
   }
@@ -268,18 +275,30 @@ class ActorBvhWriter {
                      const std::array<Vec3d, jointCount>& solved, std::size_t n,
                      const Vec3d& at, Mat3d& w) {
     Mat3d h = Mat3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) h += rest[i] * (solved[i] - at).transpose();
-    return rotationFrom(h, w);
+    double e0 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3d b = solved[i] - at;
+      h += rest[i] * b.transpose();
+      e0 += 0.5 * (rest[i].squaredNorm() + b.squaredNorm());
+    }
+    return rotationFrom(h, e0, w);
   }
-  /// The rotation maximising trace(w h) (Kabsch), when h has rank >= 2.
-  static bool rotationFrom(const Mat3d& h, Mat3d& w) {
+  /// The rotation maximising trace(w h) (Kabsch), when h has rank >= 2; `e0` is
+  /// (sum |rest_i|^2 + sum |solved_i - origin|^2) / 2, the bound QCP starts from.
+  ///
+  /// Rank: with s0 >= s1 >= s2 the singular values of h, the second invariant of h^T h,
+  /// I2 = s0^2 s1^2 + s0^2 s2^2 + s1^2 s2^2, over tr(h^T h)^2 is s1^2 / s0^2 within a
+  /// factor of 9; below 1e-12 (s1 / s0 about 1e-6) the points are taken as collinear.
+  /// The rotation is QCP's (kiip/rotation/detail/qcp.hpp), with the fixed-size SVD when
+  /// QCP cannot vouch for its result.
+  static bool rotationFrom(const Mat3d& h, double e0, Mat3d& w) {
     if (!h.allFinite()) return false;
-    const Eigen::JacobiSVD<Mat3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Vec3d sigma = svd.singularValues();
-    if (!(sigma[0] > 0.0) || sigma[1] < 1e-6 * sigma[0]) return false;
-    Mat3d d = Mat3d::Identity();
-    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    w = svd.matrixV() * d * svd.matrixU().transpose();
+    const Mat3d g = h.transpose() * h;
+    const double tr = g.trace();
+    const double i2 = g(0, 0) * g(1, 1) - g(0, 1) * g(0, 1) + g(0, 0) * g(2, 2) -
+                      g(0, 2) * g(0, 2) + g(1, 1) * g(2, 2) - g(1, 2) * g(1, 2);
+    if (!(tr > 0.0) || !(i2 >= 1e-12 * tr * tr)) return false;
+    if (!kiip::detail::qcpRotation(h, e0, w)) kiip::detail::kabschSvd(h, w);
     return true;
   }
 
@@ -296,6 +315,7 @@ class ActorBvhWriter {
   std::array<Mat3d, bvhJointCount> previousLocal_{};  ///< [0]: the root's world rotation
   Vec3d restRootPosition_ = Vec3d::Zero();
   Vec3d previousRootPosition_ = Vec3d::Zero();
+  std::vector<Eigen::Quaterniond> rotations_;  ///< addFrame's, kept to reuse its storage
 };
 
 /// A whole solved take as BVH; see ActorBvhWriter for the skeleton, frame and fallbacks.

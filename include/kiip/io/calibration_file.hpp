@@ -242,12 +242,12 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
   auto number = [&](std::string_view token) {
     double v = 0.0;
     if (!detail::parseCalibrationNumber(token, v))
-      failAt(name, at, "expected a finite number, found " + quoted(token));
+      failAt(name, at, "expected a finite number, found " + detail::quoted(token));
     return static_cast<S>(v);
   };
   auto expect = [&](std::size_t index, std::string_view word) {
     if (tokens[index] != word)
-      failAt(name, at, "expected '" + std::string(word) + "', found " + quoted(tokens[index]));
+      failAt(name, at, "expected '" + std::string(word) + "', found " + detail::quoted(tokens[index]));
   };
   auto vec = [&](std::size_t index) {
     return Vec3<S>(number(tokens[index]), number(tokens[index + 1]), number(tokens[index + 2]));
@@ -257,7 +257,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       failAt(name, at, "'" + std::string(what) + "' needs a count");
     std::uint64_t n = 0;
     if (!detail::parseCount(tokens[1], n))
-      failAt(name, at, "expected a count, found " + quoted(tokens[1]));
+      failAt(name, at, "expected a count, found " + detail::quoted(tokens[1]));
     if (n != expected)
       failAt(name, at,
              "the file has " + std::to_string(n) + " " + std::string(what) + " but " + shown +
@@ -273,7 +273,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
     for (std::size_t i = 0; i < expected; ++i)
       if (tokens[2 + i] != name_of(i))
         failAt(name, at,
-               std::string(one) + " " + std::to_string(i + 1) + " is " + quoted(tokens[2 + i]) +
+               std::string(one) + " " + std::to_string(i + 1) + " is " + detail::quoted(tokens[2 + i]) +
                    " in the file but '" + std::string(name_of(i)) + "' in " + shown);
   };
   auto once = [&](bool& seen, std::string_view key) {
@@ -293,16 +293,16 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
     const std::string_view content = detail::trim(line.substr(0, hash));
     if (content.empty()) continue;
     detail::splitBlanks(content, tokens);
-    if (ended) failAt(name, at, "text after 'end': " + quoted(content));
+    if (ended) failAt(name, at, "text after 'end': " + detail::quoted(content));
     if (first) {
       first = false;
       if (tokens[0] != "kiip-calibration")
         failAt(name, at, "not a Kiip calibration file: expected 'kiip-calibration " +
                              std::to_string(calibrationFileVersion) + "', found " +
-                             quoted(content));
+                             detail::quoted(content));
       std::uint64_t version = 0;
       if (tokens.size() != 2 || !detail::parseCount(tokens[1], version))
-        failAt(name, at, "expected 'kiip-calibration <version>', found " + quoted(content));
+        failAt(name, at, "expected 'kiip-calibration <version>', found " + detail::quoted(content));
       if (version != static_cast<std::uint64_t>(calibrationFileVersion))
         failAt(name, at,
                "calibration file version " + std::to_string(version) +
@@ -318,13 +318,13 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       sized(2, "topology <name>");
       if (!topology_name.empty() && tokens[1] != topology_name)
         failAt(name, at,
-               "the calibration is for topology " + quoted(tokens[1]) + ", not '" +
+               "the calibration is for topology " + detail::quoted(tokens[1]) + ", not '" +
                    std::string(topology_name) + "'");
     } else if (key == "scalar") {
       once(have_scalar, key);
       sized(2, "scalar float|double");
       if (tokens[1] != "float" && tokens[1] != "double")
-        failAt(name, at, "expected 'float' or 'double', found " + quoted(tokens[1]));
+        failAt(name, at, "expected 'float' or 'double', found " + detail::quoted(tokens[1]));
     } else if (key == "limbs") {
       once(have_limbs, key);
       names("limbs", "limb", T.limbCount, [&](std::size_t l) { return T.limbName(l); });
@@ -335,9 +335,9 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       if (tokens.size() != 4 && !(tokens.size() == 5 && tokens[4] == "hinge"))
         failAt(name, at,
                "expected 'skeleton <joint> <parent limb> <child limb> [hinge]', found " +
-                   quoted(content));
+                   detail::quoted(content));
       const auto joint = T.findJoint(tokens[1]);
-      if (!joint) failAt(name, at, "unknown joint " + quoted(tokens[1]) + " in " + shown);
+      if (!joint) failAt(name, at, "unknown joint " + detail::quoted(tokens[1]) + " in " + shown);
       const auto j = static_cast<std::size_t>(*joint);
       if (have_skeleton[j])
         failAt(name, at, "'skeleton " + std::string(tokens[1]) + "' is given twice");
@@ -364,13 +364,13 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       if (key == "marker") {
         sized(6, "marker <limb> <n> x y z");
         const auto limb = T.findLimb(tokens[1]);
-        if (!limb) failAt(name, at, "unknown limb " + quoted(tokens[1]));
+        if (!limb) failAt(name, at, "unknown limb " + detail::quoted(tokens[1]));
         const auto l = static_cast<std::size_t>(*limb);
         std::uint64_t n = 0;
         if (!detail::parseCount(tokens[2], n) || n < 1 ||
             n > static_cast<std::uint64_t>(T.limbMarkers[l]))
           failAt(name, at,
-                 "marker number " + quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
+                 "marker number " + detail::quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
                      "' must be 1 to " + std::to_string(T.limbMarkers[l]));
         const auto m = static_cast<std::size_t>(T.markerOffset[l]) + static_cast<std::size_t>(n - 1);
         if (have_marker[m])
@@ -384,7 +384,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
         if (uncalibrated) tokens.pop_back();
         sized(12, "joint <name> parent x y z child x y z bone b [uncalibrated]");
         const auto joint = T.findJoint(tokens[1]);
-        if (!joint) failAt(name, at, "unknown joint " + quoted(tokens[1]));
+        if (!joint) failAt(name, at, "unknown joint " + detail::quoted(tokens[1]));
         const auto j = static_cast<std::size_t>(*joint);
         if (have_joint[j])
           failAt(name, at, "joint '" + std::string(tokens[1]) + "' is given twice");
@@ -399,7 +399,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       } else {
         sized(16, "limb <name> length l residual r frame <9 numbers>");
         const auto limb = T.findLimb(tokens[1]);
-        if (!limb) failAt(name, at, "unknown limb " + quoted(tokens[1]));
+        if (!limb) failAt(name, at, "unknown limb " + detail::quoted(tokens[1]));
         const auto l = static_cast<std::size_t>(*limb);
         if (have_limb[l])
           failAt(name, at, "limb '" + std::string(tokens[1]) + "' is given twice");
@@ -416,7 +416,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
       sized(1, "end");
       ended = true;
     } else {
-      failAt(name, at, "unknown item " + quoted(key));
+      failAt(name, at, "unknown item " + detail::quoted(key));
     }
   }
   if (first) failAt(name, 0, "empty file: not a Kiip calibration file");

@@ -57,7 +57,7 @@ inline void checkBvhForWriting(const BvhFile& file) {
   for (std::size_t j = 0; j < joint_count; ++j) {
     const BvhJoint& joint = file.joints[j];
     if (!isValidBvhName(joint.name))
-      failWith("encodeBvh: joint name ", quoted(joint.name),
+      failWith("encodeBvh: joint name ", detail::quoted(joint.name),
                " must be letters, digits, '_' or '-' (see sanitizeBvhNames)");
     if (j == 0 ? joint.parent != -1
                : (joint.parent < 0 || static_cast<std::size_t>(joint.parent) >= j))

@@ -60,7 +60,7 @@ class BvhParser {
     if (!lex_.next(token_))
       failAt(name_, lex_.line(), "unexpected end of file: expected '", kw, '\'');
     if (!equalsIgnoringCase(token_, kw))
-      failAt(name_, lex_.tokenLine(), "expected '", kw, "', found ", quoted(token_));
+      failAt(name_, lex_.tokenLine(), "expected '", kw, "', found ", detail::quoted(token_));
   }
   /// The next token as a finite number.
   double number(std::string_view what) {
@@ -68,7 +68,7 @@ class BvhParser {
     double v = 0.0;
     if (!parseDouble(token_, v) || !std::isfinite(v))
       failAt(name_, lex_.tokenLine(), "expected ", what, " (a finite number), found ",
-             quoted(token_));
+             detail::quoted(token_));
     return v;
   }
   /// The rest of the line, with a '{' at its end cut off; `brace` says whether there was one.
@@ -131,10 +131,10 @@ class BvhParser {
       if (!o.hasOffset) failAt(name_, at, "joint '", joint.name, "' has no OFFSET");
       open_.pop_back();
     } else if (equalsIgnoringCase(token_, "ROOT") || equalsIgnoringCase(token_, "MOTION")) {
-      failAt(name_, at, quoted(token_), " inside joint '", joint.name, "': a '}' is missing");
+      failAt(name_, at, detail::quoted(token_), " inside joint '", joint.name, "': a '}' is missing");
     } else {
       failAt(name_, at, "expected OFFSET, CHANNELS, JOINT, End Site or '}' in joint '",
-             joint.name, "', found ", quoted(token_));
+             joint.name, "', found ", detail::quoted(token_));
     }
   }
 
@@ -143,7 +143,7 @@ class BvhParser {
     expectToken("the channel count");
     std::uint64_t count = 0;
     if (!parseCount(token_, count))
-      failAt(name_, lex_.tokenLine(), "expected the channel count, found ", quoted(token_));
+      failAt(name_, lex_.tokenLine(), "expected the channel count, found ", detail::quoted(token_));
     joint.channels.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(count, 6)));
     for (std::uint64_t c = 0; c < count; ++c) {
       if (!lex_.next(token_))
@@ -152,7 +152,7 @@ class BvhParser {
       BvhChannel channel{};
       if (!bvhChannelFromName(token_, channel))
         failAt(name_, lex_.tokenLine(), "CHANNELS ", count, " lists only ", c,
-               " channel names, then ", quoted(token_), " (expected Xposition ... Zrotation)");
+               " channel names, then ", detail::quoted(token_), " (expected Xposition ... Zrotation)");
       joint.channels.push_back(channel);
     }
   }
@@ -185,7 +185,7 @@ class BvhParser {
           token_[key.size()] == ':') &&
         !equalsIgnoringCase(token_, key)) {
       if (found_prefix.empty())
-        failAt(name_, lex_.tokenLine(), "expected '", expected, "', found ", quoted(token_));
+        failAt(name_, lex_.tokenLine(), "expected '", expected, "', found ", detail::quoted(token_));
       failAt(name_, lex_.tokenLine(), "expected '", expected, "', found '", found_prefix, token_,
              '\'');
     }
@@ -203,14 +203,14 @@ class BvhParser {
              "a second ROOT: files with several hierarchies are not supported");
     if (!equalsIgnoringCase(token_, "MOTION"))
       failAt(name_, lex_.tokenLine(), "expected 'MOTION' after the hierarchy, found ",
-             quoted(token_));
+             detail::quoted(token_));
 
     expectToken("'Frames:'");
     frames_line_ = lex_.tokenLine();
     std::string_view value = keyedValue("Frames", "Frames:", {}, "the frame count");
     std::uint64_t frames = 0;
     if (!parseCount(value, frames))
-      failAt(name_, lex_.tokenLine(), "expected the frame count, found ", quoted(value));
+      failAt(name_, lex_.tokenLine(), "expected the frame count, found ", detail::quoted(value));
 
     keyword("Frame");
     expectToken("'Time:'");
@@ -218,10 +218,10 @@ class BvhParser {
     if (!parseDouble(value, file_.frameTime) || !std::isfinite(file_.frameTime) ||
         file_.frameTime < 0.0)
       failAt(name_, lex_.tokenLine(), "expected the frame time in seconds (>= 0), found ",
-             quoted(value));
+             detail::quoted(value));
     const std::size_t time_line = lex_.line();
     if (const std::string_view rest = lex_.restOfLine(); !rest.empty())
-      failAt(name_, time_line, "unexpected ", quoted(rest), " after the frame time");
+      failAt(name_, time_line, "unexpected ", detail::quoted(rest), " after the frame time");
 
     const std::size_t channels = file_.channelCount();
     // With no channels, frames would be blank lines that nothing bounds; such a file is
@@ -255,7 +255,7 @@ class BvhParser {
         double v = 0.0;
         if (!parseDouble(cell, v) || !std::isfinite(v))
           failAt(name_, at, "value ", found + 1, ": expected a finite number, found ",
-                 quoted(cell));
+                 detail::quoted(cell));
         file_.values.push_back(v);
         ++found;
       } while (nextWord(rest, cell));
