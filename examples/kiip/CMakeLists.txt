@@ -3,6 +3,9 @@
 # header-only library's target; the executable is still called kiip.
 add_executable(kiip_tool main.cpp cli.cpp info.cpp synth.cpp solve.cpp demo.cpp character.cpp)
 target_link_libraries(kiip_tool PRIVATE kiip::kiip kiip_project_options)
+# `kiip solve TAKE... --out-dir` solves takes side by side, a std::thread per core.
+find_package(Threads REQUIRED)
+target_link_libraries(kiip_tool PRIVATE Threads::Threads)
 set_target_properties(kiip_tool PROPERTIES OUTPUT_NAME kiip
   RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 

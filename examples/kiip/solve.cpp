@@ -4,11 +4,17 @@
 // frame, prints the calibration report and a summary, and writes joints CSV, BVH and the
 // calibration file on request. With --character CHAR.bvh the BVH is that character,
 // retargeted from the solved actor, instead of the actor's skeleton.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
+#include <filesystem>
+#include <mutex>
 #include <span>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -38,12 +44,20 @@ const char* const solveHelp =
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
     "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
+    "       kiip solve TAKE... --markerset FILE --load-calibration FILE --out-dir DIR\n"
+    "                  [--rotation svd|triangle] [--up y|z]\n"
     "\n"
     "Calibrates the actor from a gym range of the take, or loads a saved calibration, then\n"
     "solves every frame. Prints the calibration report and a summary: frames solved, joint\n"
     "coverage, calibration time, solve time per frame. The skeleton is the marker set's own\n"
     "when it has 'joint NAME: PARENT CHILD' lines (any limbs, 3 or more markers each; see\n"
     "docs/formats.md), else FullBody (17 limbs, 16 joints, 62 markers).\n"
+    "\n"
+    "Batch: many takes of one subject with one calibration (--load-calibration), solved\n"
+    "side by side on every core; each take's joints and BVH land in DIR as <take>.csv and\n"
+    "<take>.bvh (byte for byte what --joints and --bvh write for that take alone), each\n"
+    "take's report is printed in the order given, and on a terminal each take has its own\n"
+    "progress bar. A take that fails does not stop the others; the exit code is then 1.\n"
     "\n"
     "options:\n"
     "  --markerset FILE         which file labels sit on which limb (limb: label ...),\n"
@@ -73,6 +87,9 @@ const char* const solveHelp =
     "                           name per line; see docs/formats.md) instead of from names\n"
     "  --no-foot-planting       retarget without foot planting (feet neither pinned nor\n"
     "                           kept above the floor)\n"
+    "  --out-dir DIR            write DIR/<take>.csv (joints) and DIR/<take>.bvh for each\n"
+    "                           take (DIR is created when missing); with several takes,\n"
+    "                           needed, and so is --load-calibration\n"
     "  --help                   this text\n";
 
 namespace {
@@ -80,6 +97,104 @@ namespace {
 template <class Topology>
 using FrameOf = MarkerFrame<double, TopologyTraitsOf<Topology>::markerCapacity>;
 
+
+/// Where a take's report goes: straight to stdout, or (batch) into a buffer printed once
+/// the take is done, so that takes solved side by side never interleave their lines.
+class Report {
+ public:
+  explicit Report(std::string* buffer = nullptr) : buffer_(buffer) {}
+#if defined(__GNUC__)
+  __attribute__((format(printf, 2, 3)))
+#endif
+  void say(const char* format, ...) {
+    va_list args;
+    va_start(args, format);
+    if (buffer_ == nullptr) {
+      std::vprintf(format, args);
+    } else {
+      char line[512];
+      va_list again;
+      va_copy(again, args);
+      const int n = std::vsnprintf(line, sizeof line, format, args);
+      if (n >= 0 && static_cast<std::size_t>(n) < sizeof line) {
+        buffer_->append(line, static_cast<std::size_t>(n));
+      } else if (n > 0) {
+        std::string long_line(static_cast<std::size_t>(n) + 1, '\0');
+        std::vsnprintf(long_line.data(), long_line.size(), format, again);
+        buffer_->append(long_line.data(), static_cast<std::size_t>(n));
+      }
+      va_end(again);
+    }
+    va_end(args);
+  }
+  void put(const std::string& text) {
+    if (buffer_ == nullptr)
+      std::fputs(text.c_str(), stdout);
+    else
+      *buffer_ += text;
+  }
+  /// Before a progress bar or anything else written to the terminal directly.
+  void flush() {
+    if (buffer_ == nullptr) std::fflush(stdout);
+  }
+
+ private:
+  std::string* buffer_;
+};
+
+/// The progress of a batch on a terminal (stdout a tty; drawn on stderr): one bar per take,
+/// each redrawn in its own line as its thread advances (at most once per percent).
+class BatchProgress {
+ public:
+  explicit BatchProgress(std::vector<std::string> names)
+      : enabled_(stdoutIsTerminal()), names_(std::move(names)), shown_(names_.size(), -1) {
+    for (const std::string& name : names_) width_ = std::max(width_, std::min<std::size_t>(name.size(), 40));
+    if (!enabled_) return;
+    for (std::size_t i = 0; i < names_.size(); ++i) std::fprintf(stderr, "%s\n", line(i, 0).c_str());
+    std::fflush(stderr);
+  }
+  /// Take `take` has solved `done` of `total` frames. Called by the take's own thread only.
+  void update(std::size_t take, std::size_t done, std::size_t total) {
+    if (!enabled_ || total == 0) return;
+    const int percent = static_cast<int>(done * 100 / total);
+    if (percent == shown_[take]) return;
+    shown_[take] = percent;
+    draw(take, line(take, percent));
+  }
+  void failed(std::size_t take) {
+    if (enabled_) draw(take, line(take, shown_[take] < 0 ? 0 : shown_[take]) + " failed");
+  }
+
+ private:
+  std::string line(std::size_t take, int percent) const {
+    char bar[41];
+    const int filled = percent * 40 / 100;
+    for (int i = 0; i < 40; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[40] = '\0';
+    char text[160];
+    std::snprintf(text, sizeof text, "%-*.*s [%s] %3d%%", static_cast<int>(width_),
+                  static_cast<int>(width_), names_[take].c_str(), bar, percent);
+    return text;
+  }
+  void draw(std::size_t take, const std::string& text) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t up = names_.size() - take;  // the cursor sits below the last bar
+    std::fprintf(stderr, "\033[%zuA\r%s\033[K\033[%zuB\r", up, text.c_str(), up);
+    std::fflush(stderr);
+  }
+
+  bool enabled_;
+  std::vector<std::string> names_;
+  std::vector<int> shown_;  ///< shown_[take]: written by that take's thread only
+  std::size_t width_ = 4;
+  std::mutex mutex_;
+};
+
+/// Where solveAll reports a take's progress: its own bar (one take), or a batch's line.
+struct ProgressTarget {
+  BatchProgress* batch = nullptr;
+  std::size_t take = 0;
+};
 
 template <class Topology>
 struct Setup {
@@ -103,7 +218,8 @@ struct CharacterTarget {
 
 template <class Rotation, class Topology>
 void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const Option& joints,
-              const Option& bvh, const std::optional<CharacterTarget>& target) {
+              const Option& bvh, const std::optional<CharacterTarget>& target, Report& out,
+              const ProgressTarget& where) {
   const io::MarkerTrajectories& t = s.in.trajectories;
   const std::size_t frames = t.frameCount();
   const auto& topology = s.calibration.topology;
@@ -137,13 +253,14 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
     feet.emplace(target->character, options.characterFloorHeight, ankleClearances(*retargeter));
     printCharacter(target->character, "'" + target->path + "'", retargeter->scale(),
                    "character units");
-    std::fflush(stdout);
+    out.flush();
   }
 
   std::vector<std::size_t> calculated(J, 0);
   std::size_t any = 0, every = 0, failed = 0;
   double solve_seconds = 0.0;
-  Progress progress("solve", frames);
+  std::optional<Progress> progress;
+  if (where.batch == nullptr) progress.emplace("solve", frames);
   for (std::size_t k = 0; k < frames; ++k) {
     io::markerFrame(t, k, std::span<const int>(s.columns), s.coords, frame);
     const auto begin = std::chrono::steady_clock::now();
@@ -179,9 +296,12 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
       character_writer->addFrame(*character_pose);
       feet->add(*character_pose);
     }
-    progress.update(k + 1);
+    if (progress)
+      progress->update(k + 1);
+    else
+      where.batch->update(where.take, k + 1, frames);
   }
-  progress.finish();
+  if (progress) progress->finish();
   if (csv) csv->close();
   if (bvh_writer) io::writeBvh(*bvh.value, bvh_writer->file());
   if (character_writer) io::writeBvh(*bvh.value, character_writer->file());
@@ -189,34 +309,34 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
   std::size_t total = 0;
   for (std::size_t c : calculated) total += c;
   const double joint_frames = static_cast<double>(frames * J);
-  std::printf("solve: %zu frames, rotation %s\n", frames, rotation_name.c_str());
-  std::printf("  frames solved: %zu of %zu (every joint calculated: %zu)\n", any, frames, every);
-  if (failed > 0) std::printf("  frames rejected by the solver: %zu\n", failed);
-  std::printf("  joint coverage: %.2f%% (%zu of %zu joint-frames)\n",
+  out.say("solve: %zu frames, rotation %s\n", frames, rotation_name.c_str());
+  out.say("  frames solved: %zu of %zu (every joint calculated: %zu)\n", any, frames, every);
+  if (failed > 0) out.say("  frames rejected by the solver: %zu\n", failed);
+  out.say("  joint coverage: %.2f%% (%zu of %zu joint-frames)\n",
               joint_frames > 0 ? 100.0 * static_cast<double>(total) / joint_frames : 0.0, total,
               frames * J);
   for (std::size_t j = 0; j < J; ++j)
     if (calculated[j] < frames) {
       const std::string_view name = topology.jointName(j);
-      std::printf("    %-20.*s %6.2f%%\n", static_cast<int>(name.size()), name.data(),
+      out.say("    %-20.*s %6.2f%%\n", static_cast<int>(name.size()), name.data(),
                   100.0 * static_cast<double>(calculated[j]) / static_cast<double>(frames));
     }
   if (s.calibrated)
-    std::printf("  calibration time: %.3f ms\n", s.calibrationMs);
-  std::printf("  solve time: %.3f us per frame\n",
+    out.say("  calibration time: %.3f ms\n", s.calibrationMs);
+  out.say("  solve time: %.3f us per frame\n",
               frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0);
   if (feet) {
-    std::printf("retarget: %zu frames onto %zu character joints, %.3f us per frame\n", frames,
+    out.say("retarget: %zu frames onto %zu character joints, %.3f us per frame\n", frames,
                 target->character.size(),
                 frames > 0 ? retarget_seconds * 1e6 / static_cast<double>(frames) : 0.0);
     printFootFigures(*feet, target->footPlanting, 1.0, "character units");
   }
-  if (joints.value) std::printf("wrote %s (joints)\n", joints.value->c_str());
+  if (joints.value) out.say("wrote %s (joints)\n", joints.value->c_str());
   if (bvh.value && target)
-    std::printf("wrote %s (character BVH, %zu joints, y-up, the character's units)\n",
+    out.say("wrote %s (character BVH, %zu joints, y-up, the character's units)\n",
                 bvh.value->c_str(), target->character.size());
   else if (bvh.value)
-    std::printf("wrote %s (BVH, y-up, %s)\n", bvh.value->c_str(), t.units.c_str());
+    out.say("wrote %s (BVH, y-up, %s)\n", bvh.value->c_str(), t.units.c_str());
 }
 
 /// The parsed command line of `kiip solve`.
@@ -231,7 +351,8 @@ struct SolveArgs {
 
 /// The run after the command line: failures are failed runs (exit 1).
 template <class Topology>
-int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
+int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set, Report& out,
+              const ProgressTarget& where = {}) {
   Setup<Topology> s;
   s.calibration = Calibration<double, Topology>(set.topology);
   s.in = readInput(a.input, a.up);
@@ -252,13 +373,13 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
     target->footPlanting = !a.noPlanting.given;
   }
   const std::size_t frames = t.frameCount();
-  std::printf("input: %s (%s, %zu frames at %g Hz, %s, %s-up from %s)\n", s.in.path.c_str(),
+  out.say("input: %s (%s, %zu frames at %g Hz, %s, %s-up from %s)\n", s.in.path.c_str(),
               s.in.format.c_str(), frames, t.rate, t.units.c_str(),
               std::string(io::toString(s.in.axes.up)).c_str(), s.in.axesSource.c_str());
-  if (!s.in.axesNote.empty()) std::printf("warning: %s\n", s.in.axesNote.c_str());
+  if (!s.in.axesNote.empty()) out.say("warning: %s\n", s.in.axesNote.c_str());
   if constexpr (TopologyTraitsOf<Topology>::isRuntime) {
     const auto& topology = set.topology;
-    std::printf("skeleton: %zu limbs, %zu joints, %zu markers, from %s\n", topology.limbCount,
+    out.say("skeleton: %zu limbs, %zu joints, %zu markers, from %s\n", topology.limbCount,
                 topology.jointCount, topology.markerCount, set.source.c_str());
   }
 
@@ -295,7 +416,7 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
                  : std::string("in the gym range")) +
             " has every marker of the marker set visible")
                .c_str());
-    std::printf("calibration: gym %g s to %g s (frames %zu to %zu), base pose frame %zu (%g s)\n",
+    out.say("calibration: gym %g s to %g s (frames %zu to %zu), base pose frame %zu (%g s)\n",
                 static_cast<double>(s.gymBegin) / t.rate, static_cast<double>(s.gymEnd) / t.rate,
                 s.gymBegin, s.gymEnd, s.basePose, static_cast<double>(s.basePose) / t.rate);
     const auto begin = std::chrono::steady_clock::now();
@@ -306,14 +427,14 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
     if (!status) fail(("calibration failed: " + std::string(status.reason())).c_str());
     s.report.basePoseFrame = static_cast<int>(s.basePose);
     s.calibrated = true;
-    std::fputs(formatReport(s.report).c_str(), stdout);
+    out.put(formatReport(s.report));
   } else {
     if constexpr (TopologyTraitsOf<Topology>::isRuntime)
       s.calibration =
           io::loadCalibration<double, Topology>(*a.load.value, set.topology, runtimeTopologyName);
     else
       s.calibration = io::loadCalibration<double, Topology>(*a.load.value, topologyName);
-    std::printf("calibration: loaded from %s\n", a.load.value->c_str());
+    out.say("calibration: loaded from %s\n", a.load.value->c_str());
   }
   if (a.save.value) {
     std::string comment = "saved by kiip " + std::to_string(KIIP_VERSION_MAJOR) + "." +
@@ -332,15 +453,69 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& set) {
     io::saveCalibration(*a.save.value, s.calibration,
                         TopologyTraitsOf<Topology>::isRuntime ? runtimeTopologyName : topologyName,
                         comment);
-    std::printf("wrote %s (calibration)\n", a.save.value->c_str());
+    out.say("wrote %s (calibration)\n", a.save.value->c_str());
   }
 
-  std::fflush(stdout);
+  out.flush();
   if (a.rotation == "svd")
-    solveAll<SvdRotation>(s, a.rotation, a.joints, a.bvh, target);
+    solveAll<SvdRotation>(s, a.rotation, a.joints, a.bvh, target, out, where);
   else
-    solveAll<TriangleRotation>(s, a.rotation, a.joints, a.bvh, target);
+    solveAll<TriangleRotation>(s, a.rotation, a.joints, a.bvh, target, out, where);
   return 0;
+}
+
+/// A take's name in a batch: its file name without the extension ("walk" for a/walk.c3d).
+std::string takeName(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+/// Many takes with one calibration, on every core: each take solved exactly as alone with
+/// --joints DIR/<take>.csv --bvh DIR/<take>.bvh, its report buffered and printed in the
+/// order given once every take is done (on a terminal the bars are drawn meanwhile).
+template <class Topology>
+int solveBatch(const SolveArgs& a, const std::vector<std::string>& inputs,
+               const std::string& out_dir, const io::MarkerSet<Topology>& set) {
+  const std::size_t n = inputs.size();
+  std::vector<std::string> names(n), reports(n), errors(n);
+  for (std::size_t i = 0; i < n; ++i) names[i] = takeName(inputs[i]);
+  BatchProgress progress(names);
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) {
+      SolveArgs take = a;
+      take.input = inputs[i];
+      take.joints.value = (std::filesystem::path(out_dir) / (names[i] + ".csv")).string();
+      take.bvh.value = (std::filesystem::path(out_dir) / (names[i] + ".bvh")).string();
+      take.joints.given = take.bvh.given = true;
+      Report out(&reports[i]);
+      try {
+        solveTake(take, set, out, ProgressTarget{&progress, i});
+      } catch (const std::exception& e) {
+        errors[i] = oneLine(e.what());
+        progress.failed(i);
+      }
+    }
+  };
+  const auto begin = std::chrono::steady_clock::now();
+  const std::size_t threads =
+      std::min<std::size_t>(n, std::max(1U, std::thread::hardware_concurrency()));
+  {
+    std::vector<std::jthread> pool;
+    for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fputs(reports[i].c_str(), stdout);
+    if (!errors[i].empty()) {
+      ++failed;
+      std::fflush(stdout);
+      std::fprintf(stderr, "kiip solve: %s: %s\n", inputs[i].c_str(), errors[i].c_str());
+    }
+  }
+  std::printf("batch: %zu takes solved, %zu failed, %.3f s on %zu threads\n", n - failed,
+              failed, seconds, threads);
+  return failed > 0 ? 1 : 0;
 }
 
 
@@ -350,10 +525,12 @@ int runSolve(int argc, char** argv) {
   std::vector<Option> options{{"markerset"}, {"gym"},  {"load-calibration"}, {"base-pose"},
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
                               {"up"},        {"character"}, {"roles"},
-                              {"no-foot-planting", false}};
+                              {"no-foot-planting", false}, {"out-dir"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
-  if (positional.size() > 1) throw UsageError("one INPUT file only, found '" + positional[1] + "'");
+  const Option& out_dir = option(options, "out-dir");
+  if (positional.size() > 1 && !out_dir.given)
+    throw UsageError("several INPUT files need --out-dir DIR (where each take's outputs go)");
   const Option& markerset = option(options, "markerset");
   const Option& gym = option(options, "gym");
   const Option& load = option(options, "load-calibration");
@@ -377,8 +554,26 @@ int runSolve(int argc, char** argv) {
       throw UsageError("--rotation: expected svd or triangle, found '" + a.rotation + "'");
   }
   a.up = upOption(option(options, "up"));
-  if (extensionOf(positional[0]) != "c3d" && extensionOf(positional[0]) != "trc")
-    throw UsageError("'" + positional[0] + "': the input must be a .c3d or .trc file");
+  for (const std::string& input : positional)
+    if (extensionOf(input) != "c3d" && extensionOf(input) != "trc")
+      throw UsageError("'" + input + "': the input must be a .c3d or .trc file");
+  if (out_dir.given) {
+    if (option(options, "joints").given || option(options, "bvh").given)
+      throw UsageError("--out-dir names the outputs itself (DIR/<take>.csv, DIR/<take>.bvh); "
+                       "drop --joints and --bvh");
+    if (option(options, "character").given)
+      throw UsageError("--character takes one INPUT with --bvh, not --out-dir");
+  }
+  if (positional.size() > 1) {
+    if (!load.given)
+      throw UsageError("several takes need --load-calibration FILE (one calibration for all)");
+    if (save.given) throw UsageError("--save-calibration takes one INPUT");
+    std::vector<std::string> names;
+    for (const std::string& input : positional) names.push_back(takeName(input));
+    std::sort(names.begin(), names.end());
+    if (const auto twin = std::adjacent_find(names.begin(), names.end()); twin != names.end())
+      throw UsageError("two takes are named '" + *twin + "': their outputs would collide in --out-dir");
+  }
   const Option& character = option(options, "character");
   const Option& roles = option(options, "roles");
   const Option& no_planting = option(options, "no-foot-planting");
@@ -396,16 +591,33 @@ int runSolve(int argc, char** argv) {
   a.save = save;
   a.joints = option(options, "joints");
   a.bvh = option(options, "bvh");
+  if (out_dir.value && positional.size() == 1) {
+    a.joints.value = (std::filesystem::path(*out_dir.value) / (takeName(a.input) + ".csv")).string();
+    a.bvh.value = (std::filesystem::path(*out_dir.value) / (takeName(a.input) + ".bvh")).string();
+    a.joints.given = a.bvh.given = true;
+  }
   a.character = character;
   a.roles = roles;
   a.noPlanting = no_planting;
 
   // From here on, failures are failed runs (exit 1). A marker set with joint lines is its
   // own skeleton; one without is FullBody's.
+  if (out_dir.value) {
+    std::error_code error;
+    std::filesystem::create_directories(*out_dir.value, error);
+    if (error) fail(("--out-dir: cannot create '" + *out_dir.value + "': " + error.message()).c_str());
+  }
   const std::string text = io::detail::readTextFile(*markerset.value);
+  Report out;
+  if (positional.size() > 1) {
+    if (io::definesSkeleton(text))
+      return solveBatch(a, positional, *out_dir.value,
+                        io::parseMarkerSet<RuntimeSkeleton>(text, *markerset.value));
+    return solveBatch(a, positional, *out_dir.value, io::parseMarkerSet<Topology>(text, *markerset.value));
+  }
   if (io::definesSkeleton(text))
-    return solveTake(a, io::parseMarkerSet<RuntimeSkeleton>(text, *markerset.value));
-  return solveTake(a, io::parseMarkerSet<Topology>(text, *markerset.value));
+    return solveTake(a, io::parseMarkerSet<RuntimeSkeleton>(text, *markerset.value), out);
+  return solveTake(a, io::parseMarkerSet<Topology>(text, *markerset.value), out);
 }
 
 }  // namespace kiip::cli

@@ -457,6 +457,78 @@ BOOST_AUTO_TEST_CASE(a_loaded_calibration_gives_bit_identical_joints) {
   BOOST_TEST((slurp(at("noisy_c3d_other.csv")) != a));
 }
 
+BOOST_AUTO_TEST_CASE(a_batch_of_takes_gives_what_each_take_gives_alone) {
+  // Three takes of one synthetic subject (a C3D, the same take as TRC, a shorter C3D with
+  // other noise), one calibration from the first.
+  synth("batch1.c3d", "--noise 1 --seed 4 --dropout 0.01");
+  synth("batch2.trc", "--noise 1 --seed 4 --dropout 0.01");
+  BOOST_TEST_REQUIRE(runKiip("synth batch3.c3d --seed 4 --gym 8 --performance 5 --noise 0.5").code == 0);
+  const Run cal = runKiip("solve batch1.c3d --markerset batch1_c3d.markers --gym 0:8 "
+                          "--save-calibration batch.kcal");
+  BOOST_TEST_REQUIRE(cal.code == 0, cal.err);
+  std::vector<std::string> alone;
+  for (const char* take : {"batch1.c3d", "batch2.trc", "batch3.c3d"}) {
+    const std::string stem = stemOf(take);
+    const Run r = runKiip(std::string("solve ") + take +
+                          " --markerset batch1_c3d.markers --load-calibration batch.kcal --joints " +
+                          stem + "_alone.csv --bvh " + stem + "_alone.bvh");
+    BOOST_TEST_REQUIRE(r.code == 0, r.err);
+    alone.push_back(r.out);
+  }
+  const Run batch = runKiip("solve batch1.c3d batch2.trc batch3.c3d --markerset batch1_c3d.markers "
+                            "--load-calibration batch.kcal --out-dir batch_out");
+  BOOST_TEST_REQUIRE(batch.code == 0, batch.err);
+  BOOST_TEST(batch.err.empty(), batch.err);  // no progress bars: stdout is not a terminal
+  std::size_t from = 0;
+  for (const std::string stem : {"batch1", "batch2", "batch3"}) {
+    BOOST_TEST_CONTEXT(stem) {
+      const std::string ext = stem == "batch2" ? "_trc" : "_c3d";
+      const std::string csv = slurp(at("batch_out/" + stem + ".csv"));
+      const std::string bvh = slurp(at("batch_out/" + stem + ".bvh"));
+      BOOST_TEST(csv.size() > 100000U);
+      BOOST_TEST(bvh.size() > 100000U);
+      BOOST_TEST((csv == slurp(at(stem + ext + "_alone.csv"))));
+      BOOST_TEST((bvh == slurp(at(stem + ext + "_alone.bvh"))));
+      // Each take's report, whole and in the order given.
+      const std::size_t input = batch.out.find("input: " + stem + ".", from);
+      BOOST_TEST_REQUIRE(input != std::string::npos, batch.out);
+      const std::size_t wrote = batch.out.find("wrote batch_out/" + stem + ".bvh", input);
+      BOOST_TEST_REQUIRE(wrote != std::string::npos, batch.out);
+      BOOST_TEST(batch.out.find("input: ", input + 1) > wrote);
+      from = wrote;
+    }
+  }
+  BOOST_TEST(contains(batch.out, "batch: 3 takes solved, 0 failed"), batch.out);
+  // The report of a take in the batch is the one it prints alone, bar the outputs' paths and
+  // the timings.
+  auto steady = [](const std::string& text) {
+    std::string out;
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line))
+      if (!contains(line, " time: ") && !contains(line, "wrote ")) out += line + '\n';
+    return out;
+  };
+  const std::size_t second = batch.out.find("input: batch2.trc");
+  BOOST_TEST((steady(batch.out.substr(0, second)) == steady(alone[0])));
+
+  // A failing take fails alone: the others are written, the exit code is 1.
+  const Run broken = runKiip("solve batch1.c3d missing.c3d --markerset batch1_c3d.markers "
+                             "--load-calibration batch.kcal --out-dir batch_broken");
+  BOOST_TEST(broken.code == 1);
+  BOOST_TEST(contains(broken.err, "missing.c3d"), broken.err);
+  BOOST_TEST(lineCount(broken.err) == 1U, broken.err);
+  BOOST_TEST((slurp(at("batch_broken/batch1.csv")) == slurp(at("batch1_c3d_alone.csv"))));
+  BOOST_TEST(contains(broken.out, "batch: 1 takes solved, 1 failed"), broken.out);
+
+  expectUsageError("solve a.c3d b.c3d --markerset m --load-calibration c.kcal", "need --out-dir");
+  expectUsageError("solve a.c3d b.c3d --markerset m --gym 0:8 --out-dir o", "--load-calibration");
+  expectUsageError("solve a.c3d x/a.trc --markerset m --load-calibration c --out-dir o", "two takes are named 'a'");
+  expectUsageError("solve a.c3d --markerset m --load-calibration c --out-dir o --joints j.csv", "drop --joints");
+  expectUsageError("solve a.c3d b.c3d --markerset m --load-calibration c --out-dir o --save-calibration s",
+                   "--save-calibration takes one INPUT");
+}
+
 BOOST_AUTO_TEST_CASE(the_bvh_read_back_matches_the_joints_csv) {
   struct Case {
     std::string file, options;
