@@ -6,10 +6,13 @@
 // retargeted from the solved actor, instead of the actor's skeleton.
 #include <algorithm>
 #include <atomic>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdarg>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <span>
@@ -209,6 +212,98 @@ struct Setup {
   std::size_t gymBegin = 0, gymEnd = 0;
 };
 
+/// The joints CSV, formatted on a thread of its own when `threaded` (one take alone): the
+/// solve loop hands over chunks of solved frames and goes on while the thread writes them
+/// with std::to_chars, the largest single cost of the outputs. Byte for byte the file the
+/// loop would write itself (one writer, chunks in order). Opening the file fails here, on
+/// the caller's thread, as before; write errors surface in close().
+class JointsCsvWriter {
+ public:
+  JointsCsvWriter(const std::string& path, const std::vector<std::string_view>& names,
+                  bool threaded)
+      : csv_(path, names), joints_(names.size()) {
+    if (threaded) thread_ = std::thread([this] { run(); });
+  }
+  ~JointsCsvWriter() { stop(); }
+  JointsCsvWriter(const JointsCsvWriter&) = delete;
+  JointsCsvWriter& operator=(const JointsCsvWriter&) = delete;
+
+  /// Frame `frame` at `time`: joint j at positions[j] (file units) where calculated[j].
+  void add(std::size_t frame, double time, const Vec3d* positions, const bool* calculated) {
+    Chunk& c = filling_;
+    c.frames.push_back(frame);
+    c.times.push_back(time);
+    c.positions.insert(c.positions.end(), positions, positions + joints_);
+    c.calculated.insert(c.calculated.end(), calculated, calculated + joints_);
+    if (c.frames.size() == kChunkFrames) handOver();
+  }
+  /// Writes what is left, waits for the thread, closes the file (kiip::fail on errors).
+  void close() {
+    stop();
+    csv_.close();
+  }
+
+ private:
+  static constexpr std::size_t kChunkFrames = 256;
+  struct Chunk {
+    std::vector<std::size_t> frames;
+    std::vector<double> times;
+    std::vector<Vec3d> positions;
+    std::vector<unsigned char> calculated;
+  };
+
+  void write(const Chunk& c) {
+    for (std::size_t r = 0; r < c.frames.size(); ++r) {
+      csv_.beginRow(c.frames[r], c.times[r]);
+      for (std::size_t j = 0; j < joints_; ++j)
+        csv_.joint(c.calculated[r * joints_ + j] != 0 ? &c.positions[r * joints_ + j] : nullptr);
+      csv_.endRow();
+    }
+  }
+  void handOver() {
+    if (!thread_.joinable()) {
+      write(filling_);
+    } else {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(std::move(filling_));
+      wake_.notify_one();
+    }
+    filling_ = Chunk{};
+  }
+  void run() {
+    for (;;) {
+      Chunk c;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        c = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      write(c);
+    }
+  }
+  void stop() {
+    if (!filling_.frames.empty()) handOver();
+    if (!thread_.joinable()) return;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+      wake_.notify_one();
+    }
+    thread_.join();
+  }
+
+  JointsCsv csv_;
+  std::size_t joints_;
+  Chunk filling_;
+  std::deque<Chunk> queue_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
 /// What --character asks for.
 struct CharacterTarget {
   std::string path;
@@ -227,11 +322,11 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
   const ActorSolver<double, Topology, Rotation> solver(s.calibration);
   ActorPose<double, Topology> pose;
   FrameOf<Topology> frame;
-  std::optional<JointsCsv> csv;
+  std::optional<JointsCsvWriter> csv;
   if (joints.value) {
     std::vector<std::string_view> names;
     for (std::size_t j = 0; j < J; ++j) names.push_back(topology.jointName(j));
-    csv.emplace(*joints.value, names);
+    csv.emplace(*joints.value, names, where.batch == nullptr);
   }
   std::optional<io::ActorBvhWriter<double, Topology>> bvh_writer;
   if (bvh.value && !target)
@@ -276,16 +371,14 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
     any += n > 0 ? 1 : 0;
     every += n == J ? 1 : 0;
     if (csv) {
-      csv->beginRow(k, frame.time);
+      std::array<Vec3d, TopologyTraitsOf<Topology>::jointCapacity> positions;
+      std::array<bool, TopologyTraitsOf<Topology>::jointCapacity> calculated_now{};
       for (std::size_t j = 0; j < J; ++j) {
-        if (pose.joints[j].quality != Quality::Calculated) {
-          csv->joint(nullptr);
-          continue;
-        }
-        const Vec3d p = s.coords.toFile(pose.joints[j].position);
-        csv->joint(&p);
+        calculated_now[j] = pose.joints[j].quality == Quality::Calculated;
+        positions[j] = calculated_now[j] ? Vec3d(s.coords.toFile(pose.joints[j].position))
+                                         : Vec3d::Zero();
       }
-      csv->endRow();
+      csv->add(k, frame.time, positions.data(), calculated_now.data());
     }
     if (bvh_writer) bvh_writer->addFrame(pose);
     if constexpr (retarget::isRetargetable<Topology>()) if (retargeter) {
@@ -302,9 +395,10 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
       where.batch->update(where.take, k + 1, frames);
   }
   if (progress) progress->finish();
-  if (csv) csv->close();
+  // The BVH is encoded while the CSV thread finishes.
   if (bvh_writer) io::writeBvh(*bvh.value, bvh_writer->file());
   if (character_writer) io::writeBvh(*bvh.value, character_writer->file());
+  if (csv) csv->close();
 
   std::size_t total = 0;
   for (std::size_t c : calculated) total += c;
