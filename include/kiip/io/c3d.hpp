@@ -81,6 +81,14 @@ class C3dStreamReader {
   /// Allocation-free after construction; the file is read in blocks of many frames.
   bool next(std::span<double> xyz);
 
+  /// \brief Reads the next frame's validity only: valid[i] whether point i is present, by
+  /// the rules of next() (where next() gives NaN, this gives false), without decoding the
+  /// coordinates: for counting gaps.
+  /// \param valid  info().points entries
+  /// \return false at the end (valid untouched). Truncated data fail through kiip::fail.
+  /// Allocation-free after construction.
+  bool nextValid(std::span<bool> valid);
+
   /// Positions the reader so that the next call to next() reads frame `index`
   /// (<= info().frames). Allocation-free.
   void seekFrame(std::size_t index);

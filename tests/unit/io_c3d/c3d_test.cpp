@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -675,6 +676,9 @@ BOOST_AUTO_TEST_CASE(frame_decoder_agrees_with_the_point_decoder_on_any_bytes) {
             }
             std::vector<double> whole(fmt.points * 3, 1.0);
             const std::size_t valid = kiip::io::detail::decodeC3dFrame(fmt, frame.data(), whole.data());
+            // The validity-only decoder (kiip info's) by the same rules.
+            const std::unique_ptr<bool[]> present = std::make_unique<bool[]>(fmt.points);
+            BOOST_TEST_REQUIRE(kiip::io::detail::decodeC3dValidity(fmt, frame.data(), present.get()) == valid);
             std::size_t expected_valid = 0;
             for (std::size_t i = 0; i < fmt.points; ++i) {
               double xyz[3] = {2.0, 2.0, 2.0};
@@ -686,6 +690,7 @@ BOOST_AUTO_TEST_CASE(frame_decoder_agrees_with_the_point_decoder_on_any_bytes) {
                                     (std::isnan(got) && std::isnan(xyz[a]))));
               }
               BOOST_TEST_REQUIRE(ok == !std::isnan(whole[3 * i]));
+              BOOST_TEST_REQUIRE(present[i] == ok);
             }
             BOOST_TEST_REQUIRE(valid == expected_valid);
           }
@@ -748,6 +753,25 @@ BOOST_AUTO_TEST_CASE(stream_reader_blocks_and_seeks_match_the_whole_file_reader)
     BOOST_TEST(reader.frameIndex() == at + 1);
   }
   BOOST_TEST(allocations == 0);
+  // nextValid: which points are present, frame by frame, as next() has them.
+  {
+    kiip::io::C3dStreamReader gaps(path);
+    const std::size_t points = gaps.info().points;
+    const std::unique_ptr<bool[]> present = std::make_unique<bool[]>(points);
+    std::size_t g = 0;
+    for (;; ++g) {
+      const kiip::test::AllocationCounter counter;
+      const bool more = gaps.nextValid(std::span<bool>(present.get(), points));
+      allocations += counter.count();
+      if (!more) break;
+      for (std::size_t m = 0; m < points; ++m)
+        BOOST_TEST_REQUIRE(present[m] == !std::isnan(ref[g * n + 3 * m]));
+    }
+    BOOST_TEST(g == 2000u);
+    BOOST_TEST(allocations == 0);
+    BOOST_CHECK_THROW(kiip::io::C3dStreamReader(path).nextValid(std::span<bool>(present.get(), points - 1)),
+                      kiip::Error);
+  }
   reader.seekFrame(2000);
   BOOST_TEST(!reader.next(std::span<double>(xyz)));
   BOOST_CHECK_THROW(reader.seekFrame(2001), kiip::Error);

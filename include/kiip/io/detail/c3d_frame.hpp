@@ -145,4 +145,36 @@ inline std::size_t decodeC3dFrame(const C3dFrameFormat& fmt, const std::uint8_t*
   return valid_count;
 }
 
+/// Which points of the frame starting at `frame` are valid, by exactly the rules of
+/// decodeC3dFrame, without handing out their coordinates: valid[i] for i < fmt.points;
+/// returns how many are valid. For readers that need only the gaps (`kiip info`). Frame
+/// path: noexcept, no allocation; the caller guarantees `frame` holds fmt.frameBytes() bytes.
+inline std::size_t decodeC3dValidity(const C3dFrameFormat& fmt, const std::uint8_t* frame,
+                                     bool* valid) noexcept {
+  using namespace c3d_frame_impl;
+  const bool keep = fmt.keep_zero_points;
+  std::size_t valid_count = 0;
+  if (fmt.is_float && fmt.processor != C3dProcessor::Dec) {
+    const bool big = fmt.processor == C3dProcessor::Mips;
+    for (std::size_t i = 0; i < fmt.points; ++i, frame += 16) {
+      float v[4];
+      if (big)
+        loadFloats4<true>(frame, v);
+      else
+        loadFloats4<false>(frame, v);
+      const double x = v[0], y = v[1], z = v[2], residual = v[3];
+      valid[i] = acceptPoint(residual >= 0.0 && residual < 32768.0, x, y, z, keep);
+      valid_count += valid[i] ? 1 : 0;
+    }
+    return valid_count;
+  }
+  // Integers and DEC floats: the point decoder (the same rules), into a scratch point.
+  for (std::size_t i = 0; i < fmt.points; ++i) {
+    double xyz[3];
+    valid[i] = decodeC3dPoint(fmt, frame, i, xyz);
+    valid_count += valid[i] ? 1 : 0;
+  }
+  return valid_count;
+}
+
 }  // namespace kiip::io::detail

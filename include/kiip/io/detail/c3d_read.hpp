@@ -178,6 +178,16 @@ inline bool C3dStreamReader::next(std::span<Vec3d> positions_in_file_units, std:
   return true;
 }
 
+inline bool C3dStreamReader::nextValid(std::span<bool> valid) {
+  if (frame_ >= info_.frames) return false;
+  if (valid.size() != format_.points)
+    detail::c3dFail(path_, "nextValid() needs " + std::to_string(format_.points) + " entries, got " +
+                               std::to_string(valid.size()));
+  if (format_.points > 0) detail::decodeC3dValidity(format_, frameBytes(), valid.data());
+  ++frame_;
+  return true;
+}
+
 inline void C3dStreamReader::seekFrame(std::size_t index) {
   if (index > info_.frames)
     detail::c3dFail(path_, "seekFrame(" + std::to_string(index) + ") past the last frame (" +
