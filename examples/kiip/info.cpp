@@ -3,9 +3,9 @@
 // units, axes (and how Kiip maps them), and every marker with its gaps; for a BVH file, the
 // character Kiip would retarget onto: its joints and roles, as a role mapping file.
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -60,12 +60,11 @@ int describeCharacter(const std::string& path, const std::optional<std::string>&
 class MarkerGaps {
  public:
   explicit MarkerGaps(std::size_t markers) : markers_(markers) {}
-  void add(const double* xyz) {
+  /// One frame: valid[m] whether marker m is present.
+  void add(const bool* valid) {
     bool every = true;
     for (Marker& m : markers_) {
-      const bool valid = !std::isnan(xyz[0]) && !std::isnan(xyz[1]) && !std::isnan(xyz[2]);
-      xyz += 3;
-      if (valid) {
+      if (*valid++) {
         m.run = 0;
         continue;
       }
@@ -164,17 +163,21 @@ int runInfo(int argc, char** argv) {
     chooseAxes(in, up);
     const io::C3dInfo& c = reader.info();
     MarkerGaps gaps(c.points);
-    std::vector<double> xyz(3 * c.points);
+    // Only which markers are present: the coordinates are never decoded.
+    const std::unique_ptr<bool[]> valid = std::make_unique<bool[]>(c.points);
     if (c.points > 0)  // no points: no frames to describe (as readInput's trajectories)
-      while (reader.next(std::span<double>(xyz))) gaps.add(xyz.data());
+      while (reader.nextValid(std::span<bool>(valid.get(), c.points))) gaps.add(valid.get());
     describeMarkers(in, c.rate, c.firstFrame, c.units, c.labels, gaps);
     return 0;
   }
   const InputFile in = readInput(positional[0], up);
   const io::MarkerTrajectories& t = in.trajectories;
   MarkerGaps gaps(t.markerCount());
-  for (std::size_t f = 0; f < t.frameCount(); ++f)
-    gaps.add(t.xyz.data() + f * t.markerCount() * 3);
+  const std::unique_ptr<bool[]> valid = std::make_unique<bool[]>(t.markerCount());
+  for (std::size_t f = 0; f < t.frameCount(); ++f) {
+    for (std::size_t m = 0; m < t.markerCount(); ++m) valid[m] = t.valid(f, m);
+    gaps.add(valid.get());
+  }
   describeMarkers(in, t.rate, t.firstFrame, t.units, t.labels, gaps);
   return 0;
 }
