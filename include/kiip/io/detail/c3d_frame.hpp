@@ -155,15 +155,22 @@ inline std::size_t decodeC3dValidity(const C3dFrameFormat& fmt, const std::uint8
   const bool keep = fmt.keep_zero_points;
   std::size_t valid_count = 0;
   if (fmt.is_float && fmt.processor != C3dProcessor::Dec) {
+    // decodeIeeeFloatFrame's tests on the IEEE single bits: residual >= 0 and < 32768 is
+    // +-0 or a positive bit pattern below 32768.0f's (NaNs lie above it); finite is an
+    // exponent that is not all ones; (0, 0, 0) is every bit but the signs clear.
+    constexpr std::uint32_t exponent = 0x7F800000u, magnitude = 0x7FFFFFFFu;
     const bool big = fmt.processor == C3dProcessor::Mips;
     for (std::size_t i = 0; i < fmt.points; ++i, frame += 16) {
-      float v[4];
-      if (big)
-        loadFloats4<true>(frame, v);
-      else
-        loadFloats4<false>(frame, v);
-      const double x = v[0], y = v[1], z = v[2], residual = v[3];
-      valid[i] = acceptPoint(residual >= 0.0 && residual < 32768.0, x, y, z, keep);
+      std::uint32_t b[4];
+      std::memcpy(b, frame, 16);
+      if (big != (std::endian::native == std::endian::big))
+        for (std::uint32_t& w : b)
+          w = ((w & 0xFFu) << 24) | ((w & 0xFF00u) << 8) | ((w >> 8) & 0xFF00u) | (w >> 24);
+      const bool residual_ok = b[3] < 0x47000000u || (b[3] & magnitude) == 0;
+      const bool finite = (b[0] & exponent) != exponent && (b[1] & exponent) != exponent &&
+                          (b[2] & exponent) != exponent;
+      const bool zero = ((b[0] | b[1] | b[2]) & magnitude) == 0;
+      valid[i] = residual_ok && finite && (keep || !zero);
       valid_count += valid[i] ? 1 : 0;
     }
     return valid_count;
