@@ -41,7 +41,6 @@ inline std::string_view withoutRoleMapComment(std::string_view line) noexcept {
 inline void applyRoleMap(Character& character, std::string_view text,
                          std::string_view source_name) {
   using io::detail::failAt;
-  using io::detail::quoted;
   using io::detail::trim;
   std::vector<SkeletonRole> roles(character.size(), SkeletonRole::None);
   std::vector<std::size_t> joint_line(character.size(), 0);
@@ -57,7 +56,7 @@ inline void applyRoleMap(Character& character, std::string_view text,
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
-      failAt(source_name, at, "expected 'role: bone name', found " + quoted(content));
+      failAt(source_name, at, "expected 'role: bone name', found " + io::detail::quoted(content));
     const std::string_view role_text = trim(content.substr(0, colon));
     const std::string_view bone = trim(content.substr(colon + 1));
     if (role_text.empty())
@@ -70,14 +69,15 @@ inline void applyRoleMap(Character& character, std::string_view text,
     const auto parsed = roleFromName(lower);
     if (!parsed)
       failAt(source_name, at,
-             "unknown role " + quoted(role_text) + "; known roles: " + detail::knownRoleNames());
+             "unknown role " + io::detail::quoted(role_text) +
+                 "; known roles: " + detail::knownRoleNames());
     const SkeletonRole role = *parsed;
     if (role == SkeletonRole::None)
       failAt(source_name, at,
              "'none' is not a role to map: leave the bone out and it keeps no role");
     const int joint = character.find(bone);
     if (joint < 0)
-      failAt(source_name, at, "the character has no bone named " + quoted(bone));
+      failAt(source_name, at, "the character has no bone named " + io::detail::quoted(bone));
     const auto j = static_cast<std::size_t>(joint);
     const auto r = static_cast<std::size_t>(role);
     if (joint_line[j] != 0)
