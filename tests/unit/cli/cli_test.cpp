@@ -681,7 +681,7 @@ BOOST_AUTO_TEST_CASE(solve_retargets_onto_a_character_of_other_proportions) {
   BOOST_TEST_MESSAGE("child 0.8x in cm: root scale " << scale);
   BOOST_TEST(std::abs(scale - 80.0) < 0.4);
   // Planting keeps the feet on the floor (1 mm = 0.1 cm).
-  BOOST_TEST(numberAfter(r.out, "max foot below floor: ") <= 0.1);
+  BOOST_TEST(numberAfter(r.out, "max foot below floor (every frame): ") <= 0.1);
 
   const kiip::io::BvhFile bvh = kiip::io::readBvh(at("child_out.bvh"));
   BOOST_TEST_REQUIRE(bvh.joints.size() == c.size());
@@ -706,7 +706,7 @@ BOOST_AUTO_TEST_CASE(solve_retargets_onto_a_character_of_other_proportions) {
   const Run off = solve("clean.trc", "_child_off",
                         "--gym 0:8 --bvh child_off.bvh --character child.bvh --no-foot-planting");
   BOOST_TEST_REQUIRE(off.code == 0, off.err);
-  BOOST_TEST(contains(off.out, "foot planting: off; foot contacts: 0"), off.out);
+  BOOST_TEST(contains(off.out, "foot planting: off; stances: 0, flat phases: 0"), off.out);
   const kiip::io::BvhFile free = kiip::io::readBvh(at("child_off.bvh"));
   const double all = worstBoneDeg(free, truth, true, true, namesOf(c));
   BOOST_TEST_MESSAGE("child, no foot planting: worst limb bone direction " << all << " deg");
@@ -824,14 +824,21 @@ BOOST_AUTO_TEST_CASE(the_demo_retargets_onto_a_character_of_other_proportions) {
   BOOST_TEST(contains(d.out, "BVH written to demo/kiip_demo_character.bvh"), d.out);
   BOOST_TEST(contains(d.out, "roles: 23 of 25"), d.out);  // no upper-arm roll joints
   BOOST_TEST(contains(d.out, "foot planting: on"), d.out);
-  // The actor walks over planted feet: contacts, feet on the floor, planted feet still.
-  const double contacts = numberAfter(d.out, "foot contacts: ");
-  BOOST_TEST_MESSAGE("demo: " << contacts << " foot contacts, below floor "
-                              << numberAfter(d.out, "max foot below floor: ") << " mm, slide "
-                              << numberAfter(d.out, "max planted slide: ") << " mm");
-  BOOST_TEST(contacts >= 6.0);
-  BOOST_TEST(numberAfter(d.out, "max foot below floor: ") <= 1.0);
-  BOOST_TEST(numberAfter(d.out, "max planted slide: ") <= 5.0);
+  // The actor walks over planted feet: stances, feet on the floor in every frame, flat feet
+  // still. The slide is the tool's honest figure: over every frame of each detected flat
+  // phase and the 3 after it (6.7 mm worst, 2.5 mm mean on this walk of the generous actor;
+  // the targets on a heel-strike walk are asserted in tests/unit/retarget_walk).
+  const double stances = numberAfter(d.out, "stances: ");
+  const double worst = numberAfter(d.out, "(and 3 frames after): worst ");
+  const double mean = numberAfter(d.out, " mm, mean ");
+  BOOST_TEST_MESSAGE("demo: " << stances << " stances, below floor "
+                              << numberAfter(d.out, "max foot below floor (every frame): ")
+                              << " mm, slide worst " << worst << " mm, mean " << mean << " mm");
+  BOOST_TEST(stances >= 6.0);
+  BOOST_TEST(numberAfter(d.out, "flat phases: ") >= 6.0);
+  BOOST_TEST(numberAfter(d.out, "max foot below floor (every frame): ") <= 1.0);
+  BOOST_TEST(worst <= 10.0);
+  BOOST_TEST(mean <= 4.0);
   const kiip::io::BvhFile actor = kiip::io::readBvh(at("demo/actor.bvh"));
   const kiip::io::BvhFile character = kiip::io::readBvh(at("demo/kiip_demo_character.bvh"));
   BOOST_TEST(character.frames == actor.frames);
