@@ -79,9 +79,13 @@ struct JointSolution {
 /// coordinates): x = x0 + N⁺(g − N x0), cutting eigen-directions of N whose relative motion
 /// is below `min_axis_motion` radians RMS, and for a `hinge` (a joint the topology marks so)
 /// always the least-moved one, its axis: the centre stays at the prior along it. Never
-/// allocates.
-inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& prior,
-                                      double min_axis_motion, bool hinge = false) noexcept {
+/// allocates. A template only so that a translation unit that never solves a joint does not
+/// instantiate the 6x6 eigen solver (seconds of compile time in each).
+template <class System = JointSystem>
+JointSolution solveJointSystem(const System& system, const Vec3d& prior, double min_axis_motion,
+                               bool hinge = false) noexcept {
+  using Mat6 = JointSystem::Mat6;
+  using Vec6 = JointSystem::Vec6;
   JointSolution out;
   out.inParent = prior;
   out.inChild = prior;
@@ -90,14 +94,14 @@ inline JointSolution solveJointSystem(const JointSystem& system, const Vec3d& pr
   const double n = system.frames;
   // N/n = [[I, −Q̄], [−Q̄ᵀ, I]] has eigenvalues 1 ± σ_i(Q̄): the small three measure how far
   // the joint moved about each axis (1 − σ ≈ 1 − cos θ_rms).
-  const JointSystem::Mat6 normal = system.normal();
-  const Eigen::SelfAdjointEigenSolver<JointSystem::Mat6> eigen(normal);
-  const JointSystem::Vec6& values = eigen.eigenvalues();  // ascending
+  const Mat6 normal = system.normal();
+  const Eigen::SelfAdjointEigenSolver<typename System::Mat6> eigen(normal);
+  const Vec6& values = eigen.eigenvalues();  // ascending
   const double cut = n * (1.0 - std::cos(min_axis_motion));
-  JointSystem::Vec6 x0;
+  Vec6 x0;
   x0 << relative_prior, relative_prior;
-  const JointSystem::Vec6 g = system.rhs - normal * x0;
-  JointSystem::Vec6 x = x0;
+  const Vec6 g = system.rhs - normal * x0;
+  Vec6 x = x0;
   double smallest_kept = 0.0;
   for (int i = 0; i < 6; ++i) {
     if (values[i] <= cut || (hinge && i == 0)) continue;

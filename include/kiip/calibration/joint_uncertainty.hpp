@@ -88,20 +88,23 @@ struct CentreEstimate {
 /// Solves `system` relative to `prior`, keeping every eigen-direction that moved at all
 /// (more than 0.05 deg RMS: below that the direction is rounding), except the least-moved one
 /// when `hinge` (its component then stays at the prior's, to be placed by the caller).
-inline CentreEstimate solveCentre(const JointSystem& system, const Vec3d& prior,
-                                  bool hinge) noexcept {
+/// A template for the reason solveJointSystem is one.
+template <class System = JointSystem>
+CentreEstimate solveCentre(const System& system, const Vec3d& prior, bool hinge) noexcept {
+  using Mat6 = JointSystem::Mat6;
+  using Vec6 = JointSystem::Vec6;
   constexpr double kNoMotion = 0.05 * 3.14159265358979323846 / 180.0;
   CentreEstimate out;
   const Vec3d relative_prior = prior - system.origin;
   out.x << relative_prior, relative_prior;
   if (system.frames == 0) return out;
   const double n = system.frames;
-  const JointSystem::Mat6 normal = system.normal();
-  const Eigen::SelfAdjointEigenSolver<JointSystem::Mat6> eigen(normal);
-  const JointSystem::Vec6& values = eigen.eigenvalues();
+  const Mat6 normal = system.normal();
+  const Eigen::SelfAdjointEigenSolver<typename System::Mat6> eigen(normal);
+  const Vec6& values = eigen.eigenvalues();
   out.leastDirection = eigen.eigenvectors().col(0);
   const double cut = n * (1.0 - std::cos(kNoMotion));
-  const JointSystem::Vec6 g = system.rhs - normal * out.x;
+  const Vec6 g = system.rhs - normal * out.x;
   double smallest_kept = 0.0;
   for (int i = hinge ? 1 : 0; i < 6; ++i) {
     if (values[i] <= cut) continue;

@@ -18,6 +18,7 @@
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/config.hpp"
 #include "kiip/core/quality.hpp"
+#include "kiip/core/shortest_arc.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/io/bvh.hpp"
 #include "kiip/rotation/detail/kabsch_svd.hpp"
@@ -228,7 +229,7 @@ class ActorBvhWriter {
         const Vec3d from = reference * rest[0];
         const Vec3d to = solved[0] - position[b];
         if (from.norm() > 1e-12 && to.norm() > 1e-12) {
-          w = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * reference;
+          w = shortestArc<double>(from, to).toRotationMatrix() * reference;
           aimed = true;
         }
       }

@@ -20,6 +20,7 @@
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/config.hpp"
 #include "kiip/core/quality.hpp"
+#include "kiip/core/shortest_arc.hpp"
 #include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/retarget/actor_rig.hpp"
@@ -411,7 +412,7 @@ class RetargetModel {
       const Vec3d mine = rest_world_pos_[static_cast<std::size_t>(c)] -
                          rest_world_pos_[static_cast<std::size_t>(a)];
       if (!(mine.norm() > 0.0) || !(actor_direction.norm() > 0.0)) return Mat3d::Identity();
-      return Eigen::Quaterniond::FromTwoVectors(mine, actor_direction).toRotationMatrix();
+      return shortestArc<double>(mine, actor_direction).toRotationMatrix();
     };
     auto drive = [&](int j, std::size_t limb, const Mat3d& a) {
       if (j < 0) return;

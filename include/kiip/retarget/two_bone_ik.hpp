@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kiip/core/shortest_arc.hpp"
 #include "kiip/core/types.hpp"
 
 namespace kiip::retarget {
@@ -55,8 +56,8 @@ template <class S>
   const S sin_hip = std::sqrt(std::max(S(0), S(1) - cos_hip * cos_hip));
   out.knee = hip + a * (cos_hip * u + sin_hip * bend);
   out.ankle = hip + d * u;
-  out.thigh = Quat<S>::FromTwoVectors(upper, out.knee - hip);
-  out.shin = Quat<S>::FromTwoVectors(lower, out.ankle - out.knee);
+  out.thigh = shortestArc<S>(upper, out.knee - hip);
+  out.shin = shortestArc<S>(lower, out.ankle - out.knee);
   return out;
 }
 

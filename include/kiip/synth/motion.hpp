@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "kiip/core/shortest_arc.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/synth/body.hpp"
 #include "kiip/synth/rng.hpp"
@@ -568,7 +569,7 @@ inline void Motion::levelFeet(detail::Pose& pose) const noexcept {
     const std::size_t foot = Fb::foot[side], shin = Fb::lower_leg[side];
     const std::size_t ankle = Fb::ankle[side];
     const Eigen::Quaterniond level =
-        Eigen::Quaterniond::FromTwoVectors(pose.R[foot] * Vec3d::UnitY(), Vec3d::UnitY());
+        shortestArc<double>(pose.R[foot] * Vec3d::UnitY(), Vec3d::UnitY());
     pose.R[foot] = level.toRotationMatrix() * pose.R[foot];
     pose.local[ankle] = pose.R[shin].transpose() * pose.R[foot];
     pose.d[foot] = pose.joints[ankle] - pose.R[foot] * body_.joints[ankle];
