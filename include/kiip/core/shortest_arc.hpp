@@ -5,16 +5,16 @@
 // time in every translation unit that included one of those headers.
 #pragma once
 
-#include <algorithm>
 #include <cmath>
 
 #include "kiip/core/types.hpp"
 
 namespace kiip {
 
-/// Unit quaternion q with q * from parallel to to (both non-zero). For opposite directions
-/// any axis perpendicular to from is a shortest arc; the one from the cross product is kept
-/// while it is not exactly zero, so nearly opposite inputs still map exactly.
+/// Unit quaternion q with q * from parallel to to (both non-zero). Up to about 154 degrees
+/// it is Eigen's arithmetic, bit for bit. Beyond, 1 + cos from the dot product loses digits
+/// (all of them near 180 degrees), so it comes from the half-way vector instead; for exactly
+/// opposite directions any axis perpendicular to from is a shortest arc.
 template <class S>
 [[nodiscard]] Quat<S> shortestArc(const Vec3<S>& from, const Vec3<S>& to) {
   const Vec3<S> v0 = from.normalized();
@@ -22,18 +22,22 @@ template <class S>
   const S c = v1.dot(v0);
   const Vec3<S> cross = v0.cross(v1);
   Quat<S> q;
-  if (c < S(-1) + Eigen::NumTraits<S>::dummy_precision()) {
-    const S length = cross.norm();
-    const Vec3<S> axis = length > S(0) ? Vec3<S>(cross / length) : v0.unitOrthogonal();
-    const S w2 = (S(1) + std::max(c, S(-1))) * S(0.5);
-    q.w() = std::sqrt(w2);
-    q.vec() = axis * std::sqrt(S(1) - w2);
+  if (c > S(-0.9)) {
+    const S s = std::sqrt((S(1) + c) * S(2));
+    const S inverse = S(1) / s;
+    q.vec() = cross * inverse;
+    q.w() = s * S(0.5);
     return q;
   }
-  const S s = std::sqrt((S(1) + c) * S(2));
-  const S inverse = S(1) / s;  // Eigen's rounding, so results stay bit-identical
-  q.vec() = cross * inverse;
-  q.w() = s * S(0.5);
+  q.w() = S(0.5) * (v0 + v1).squaredNorm();  // = 1 + c, accurate where the two nearly cancel
+  q.vec() = cross;
+  const S norm = q.norm();
+  if (norm > S(0)) {
+    q.coeffs() /= norm;
+  } else {
+    q.w() = S(0);
+    q.vec() = v0.unitOrthogonal();
+  }
   return q;
 }
 

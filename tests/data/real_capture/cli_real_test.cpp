@@ -6,10 +6,7 @@
 // succeed or fail with one line (never a crash).
 #include <boost/test/unit_test.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -21,51 +18,30 @@
 
 #ifdef KIIP_CLI_PATH
 
+#include <kiip_cli.hpp>
+
 namespace {
 
 namespace fs = std::filesystem;
 using kiip::Vec3d;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-const fs::path& work() {
-  static const fs::path d = [] {
-    fs::path p = fs::path(KIIP_TEST_BINARY_DIR) / "real_capture_cli";
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+kiip::test::KiipCli& cli() {
+  static kiip::test::KiipCli c("real_capture_cli");
+  return c;
 }
-std::string out(const std::string& name) { return (work() / name).string(); }
+std::string out(const std::string& name) { return cli().at(name); }
 std::string data(const std::string& relative) { return std::string(KIIP_DATA_DIR) + "/" + relative; }
 std::string markerSet(const std::string& name) {
   return std::string(KIIP_SOURCE_DIR) + "/tests/data/real_capture/markersets/" + name;
 }
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using kiip::test::slurp;
+using Run = kiip::test::CliRun;
 
 Run runKiip(const std::string& args) {
-  static int n = 0;
-  const std::string o = out("run" + std::to_string(n) + ".out");
-  const std::string e = out("run" + std::to_string(n) + ".err");
-  ++n;
-  const std::string command = "'" KIIP_CLI_PATH "' " + args + " >'" + o + "' 2>'" + e + "' </dev/null";
-  const int status = std::system(command.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
+  Run r = cli().run(args);
   BOOST_TEST_MESSAGE("kiip " << args << "\n" << r.out << r.err);
   return r;
 }

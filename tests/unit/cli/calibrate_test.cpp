@@ -8,10 +8,7 @@
 
 #include <boost/test/unit_test.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -20,49 +17,21 @@
 
 #ifdef KIIP_CLI_PATH
 
+#include <kiip_cli.hpp>
+
 namespace {
 
 namespace fs = std::filesystem;
 using kiip::Vec3d;
 
-const fs::path& dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::path(KIIP_TEST_BINARY_DIR) / "cli_calibrate";
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+kiip::test::KiipCli& cli() {
+  static kiip::test::KiipCli c("cli_calibrate");
+  return c;
 }
-
-std::string in(const std::string& name) { return (dir() / name).string(); }
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-Run runKiip(const std::string& args) {
-  static int n = 0;
-  const std::string out = in("run" + std::to_string(n) + ".out");
-  const std::string err = in("run" + std::to_string(n) + ".err");
-  ++n;
-  const std::string command = "cd '" + dir().string() + "' && '" KIIP_CLI_PATH "' " + args +
-                              " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+std::string in(const std::string& name) { return cli().at(name); }
+using kiip::test::slurp;
+using Run = kiip::test::CliRun;
+Run runKiip(const std::string& args) { return cli().run(args); }
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

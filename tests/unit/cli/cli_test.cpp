@@ -5,8 +5,6 @@
 // retargeting (--character, --roles, --no-foot-planting) onto synthetic characters written
 // by the test, against the synthetic truth, and `kiip info CHAR.bvh`.
 // The path of the executable comes from examples/kiip/CMakeLists.txt (KIIP_CLI_PATH).
-// Kiip's headers first: trc.hpp calls detail::quoted unqualified, which <iomanip>'s
-// std::quoted (pulled in by <sstream>) would make ambiguous.
 #if defined(__GNUC__) && !defined(__clang__)
 // GCC 12 warns falsely (-Wrestrict, PR 105329) on this file's own short string assignments
 // (writeCharacter's joint names) once everything is inlined.
@@ -23,12 +21,9 @@
 
 #include <boost/test/unit_test.hpp>
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -39,51 +34,23 @@
 
 #ifdef KIIP_CLI_PATH
 
+#include <kiip_cli.hpp>
+
 namespace {
 
 namespace fs = std::filesystem;
 using T = kiip::TopologyTraits<kiip::FullBody>;
 constexpr double missing = std::numeric_limits<double>::quiet_NaN();
 
-const fs::path& work() {
-  static const fs::path dir = [] {
-    fs::path d = fs::path(KIIP_TEST_BINARY_DIR) / "cli";
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+kiip::test::KiipCli& cli() {
+  static kiip::test::KiipCli c("cli");
+  return c;
 }
-
-std::string at(const std::string& name) { return (work() / name).string(); }
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-/// Runs `kiip <args>` with stdout and stderr captured (so stdout is not a terminal).
-Run runKiip(const std::string& args) {
-  static int n = 0;
-  const std::string out = at("run" + std::to_string(n) + ".out");
-  const std::string err = at("run" + std::to_string(n) + ".err");
-  ++n;
-  const std::string command = "cd '" + work().string() + "' && '" KIIP_CLI_PATH "' " + args +
-                              " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+const fs::path& work() { return cli().folder(); }
+std::string at(const std::string& name) { return cli().at(name); }
+using kiip::test::slurp;
+using Run = kiip::test::CliRun;
+Run runKiip(const std::string& args) { return cli().run(args); }
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
