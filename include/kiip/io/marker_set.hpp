@@ -3,6 +3,7 @@
 // limb ("upper_arm_l: LUPA LELB LSHO \"genou1_ NewMarker\""), and the mapping from a
 // file's marker columns to the topology's marker slots that the solver's frames use. With
 // `joint NAME: PARENT CHILD` lines the file defines its own skeleton (a RuntimeTopology).
+// Each reader has a noexcept twin returning a Status (tryParseMarkerSet, tryMapMarkers ...).
 #pragma once
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 
 #include "kiip/config.hpp"
 #include "kiip/core/status.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/detail/text_file.hpp"
 #include "kiip/io/detail/text_parse.hpp"
 #include "kiip/topology/presets.hpp"
@@ -132,46 +134,13 @@ inline bool definesSkeleton(std::string_view text) {
   return false;
 }
 
-/// Parses a marker-set file for `Topology`.
-///
-/// Format: one line per limb, `limb: label label ...`. `#` starts a comment (outside
-/// quotes); blank lines are ignored; labels are separated by blanks, and a label containing
-/// blanks or '#' is written in double quotes ("genou1_ NewMarker"; a label cannot contain
-/// '"'). The limb name is everything before the first ':' (trimmed), so labels themselves
-/// may contain ':' ("Subject:LASI"). Labels are listed in the limb's marker order.
-///
-/// Lines `joint NAME: PARENT_LIMB CHILD_LIMB`, optionally followed by `hinge`, make the
-/// file define its own skeleton: its limbs are the limb lines (in file order, as many
-/// markers as labels) and its joints the joint lines; read it with a RuntimeTopology,
-/// which is then checked as validateTopology checks a compile-time one (snake_case unique
-/// names, at least 3 markers per limb, every joint between two known limbs, one root, no
-/// cycle) and against its capacities. Without joint lines the file is for `Topology`
-/// itself, or FullBody when `Topology` is a RuntimeTopology.
-///
-/// \param text  the whole file
-/// \param name  used in error messages: "name:line: ..."
-/// Errors (kiip::fail, each naming the line): a line without ':'; an unknown limb (the
-/// message lists the known limbs); a limb listed twice (both lines); a label used twice
-/// (both lines); an unterminated quote or empty label; a limb whose label count differs
-/// from the topology's marker count for it (fewer than 3 is always wrong: a rigid fit needs
-/// 3); and, naming the file, a topology limb that the file does not list. With joint
-/// lines: a malformed joint line, a joint defined twice, a joint line read for a
-/// compile-time topology, and every topology check above, on the line of the limb or joint
-/// at fault.
-///
-/// **Example**
-/// \code
-/// auto set = kiip::io::readMarkerSet<kiip::FullBody>("markers.txt");
-/// auto walk = kiip::io::readTrc("walk.trc");
-/// std::vector<int> column = kiip::io::mapMarkers(set, walk.labels);
-/// // marker slot k of a FullBody frame is walk.point(frame, column[k])
-/// \endcode
+namespace detail {
+/// parseMarkerSet's parse, into `set` (a default one); false at the first error.
 template <KiipTopology Topology>
-MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name = "<memory>") {
-  using namespace detail;
+bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_view text,
+                    std::string_view name) {
   using Traits = TopologyTraitsOf<Topology>;
   constexpr std::size_t capacity = Traits::limbCapacity;
-  MarkerSet<Topology> set;
   set.source = std::string(name);
   // Own skeleton: limbs come from the limb lines, so there is no topology to check them
   // against until the end.
@@ -199,11 +168,11 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
-      failAt(name, at, "expected 'limb: label label ...', found " + detail::quoted(content));
+      return error.at(name, at, "expected 'limb: label label ...', found " + detail::quoted(content));
     const std::string_view head = trim(content.substr(0, colon));
     if (const std::string_view joint = jointLineName(head); !joint.empty()) {
       if (!own_skeleton)
-        failAt(name, at,
+        return error.at(name, at,
                "a joint line defines the file's own skeleton, but this marker set is read for "
                "a compile-time topology; read it with a RuntimeTopology");
       std::vector<std::string_view> words;
@@ -217,12 +186,12 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
         rest.remove_prefix(stop);
       }
       if (words.size() < 2 || words.size() > 3 || (words.size() == 3 && words[2] != "hinge"))
-        failAt(name, at,
+        return error.at(name, at,
                "expected 'joint NAME: PARENT_LIMB CHILD_LIMB' (optionally followed by "
                "'hinge'), found " + detail::quoted(content));
       for (const JointLine& other : joints)
         if (other.name == joint)
-          failAt(name, at,
+          return error.at(name, at,
                  "joint '" + std::string(joint) + "' is already defined on line " +
                      std::to_string(other.line));
       joints.push_back({std::string(joint), std::string(words[0]), std::string(words[1]),
@@ -237,7 +206,7 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
         if (limb_names[k] == limb_name) l = k;
       if (l == limb_names.size()) {
         if (l >= capacity)
-          failAt(name, at,
+          return error.at(name, at,
                  "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
                      ", but this RuntimeTopology holds at most " + std::to_string(capacity) +
                      " limbs (MaxLimbs)");
@@ -246,13 +215,13 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
     } else {
       const auto limb = topology.findLimb(limb_name);
       if (!limb)
-        failAt(name, at,
+        return error.at(name, at,
                "unknown limb " + detail::quoted(limb_name) + "; known limbs: " +
                    knownLimbs(topology));
       l = static_cast<std::size_t>(*limb);
     }
     if (limb_line[l] != 0)
-      failAt(name, at,
+      return error.at(name, at,
              "limb '" + std::string(limb_name) + "' is already listed on line " +
                  std::to_string(limb_line[l]));
     limb_line[l] = at;
@@ -265,20 +234,20 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
       if (rest.front() == '"') {
         const std::size_t close = rest.find('"', 1);
         if (close == std::string_view::npos)
-          failAt(name, at, "a quoted label is not closed: " + detail::quoted(rest));
+          return error.at(name, at, "a quoted label is not closed: " + detail::quoted(rest));
         label = trim(rest.substr(1, close - 1));
         rest.remove_prefix(close + 1);
         if (!rest.empty() && !isBlank(rest.front()))
-          failAt(name, at, "expected a blank after the quoted label \"" + std::string(label) +
+          return error.at(name, at, "expected a blank after the quoted label \"" + std::string(label) +
                                "\", found " + detail::quoted(rest));
-        if (label.empty()) failAt(name, at, "an empty label (\"\")");
+        if (label.empty()) return error.at(name, at, "an empty label (\"\")");
       } else {
         std::size_t stop = 0;
         while (stop < rest.size() && !isBlank(rest[stop])) ++stop;
         label = rest.substr(0, stop);
         rest.remove_prefix(stop);
         if (label.find('"') != std::string_view::npos)
-          failAt(name, at, "a '\"' inside the label " + detail::quoted(label) +
+          return error.at(name, at, "a '\"' inside the label " + detail::quoted(label) +
                                "; quote the whole label instead");
       }
       for (const Seen& s : seen)
@@ -287,18 +256,18 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
           message += s.line == at ? std::string("on this line")
                                   : "on line " + std::to_string(s.line) + " (" +
                                         limb_name_of(s.limb) + ")";
-          failAt(name, at, message);
+          return error.at(name, at, message);
         }
       seen.push_back({label, at, l});
       labels.emplace_back(label);
     }
     if (own_skeleton) {
       if (labels.size() < 3)
-        failAt(name, at,
+        return error.at(name, at,
                "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
                    " label(s); a rigid fit needs at least 3");
       if (labels.size() > static_cast<std::size_t>(Traits::limbMarkerCapacity))
-        failAt(name, at,
+        return error.at(name, at,
                "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
                    " labels, but this RuntimeTopology holds at most " +
                    std::to_string(Traits::limbMarkerCapacity) +
@@ -307,12 +276,12 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
     }
     const std::size_t expected = static_cast<std::size_t>(topology.limbMarkers[l]);
     if (labels.size() < 3)
-      failAt(name, at,
+      return error.at(name, at,
              "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
                  " label(s); a rigid fit needs at least 3, and the topology puts " +
                  std::to_string(expected) + " markers on it");
     if (labels.size() != expected)
-      failAt(name, at,
+      return error.at(name, at,
              "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
                  " labels but the topology puts " + std::to_string(expected) +
                  " markers on it");
@@ -333,9 +302,9 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
             : check.limb >= 0 && static_cast<std::size_t>(check.limb) < limb_names.size()
                 ? limb_line[static_cast<std::size_t>(check.limb)]
                 : 0;
-        failAt(name, at, std::string(check.status.reason()));
+        return error.at(name, at, check.status.reason());
       }
-      return set;
+      return true;
     }
   }
   std::string missing;
@@ -345,15 +314,86 @@ MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name 
       missing += topology.limbName(l);
     }
   if (!missing.empty())
-    failAt(name, 0, "every limb of the topology must be listed; missing: " + missing);
-  return set;
+    return error.at(name, 0, "every limb of the topology must be listed; missing: " + missing);
+  return true;
+}
+
+template <KiipTopology Topology>
+bool readMarkerSet(ParseError& error, MarkerSet<Topology>& set, const std::string& path) {
+  std::string text;
+  return readTextFile(error, text, path) && parseMarkerSet(error, set, text, path);
+}
+}  // namespace detail
+
+/// Parses a marker-set file for `Topology`.
+///
+/// Format: one line per limb, `limb: label label ...`. `#` starts a comment (outside
+/// quotes); blank lines are ignored; labels are separated by blanks, and a label containing
+/// blanks or '#' is written in double quotes ("genou1_ NewMarker"; a label cannot contain
+/// '"'). The limb name is everything before the first ':' (trimmed), so labels themselves
+/// may contain ':' ("Subject:LASI"). Labels are listed in the limb's marker order.
+///
+/// Lines `joint NAME: PARENT_LIMB CHILD_LIMB`, optionally followed by `hinge`, make the
+/// file define its own skeleton: its limbs are the limb lines (in file order, as many
+/// markers as labels) and its joints the joint lines; read it with a RuntimeTopology,
+/// which is then checked as validateTopology checks a compile-time one (snake_case unique
+/// names, at least 3 markers per limb, every joint between two known limbs, one root, no
+/// cycle) and against its capacities. Without joint lines the file is for `Topology`
+/// itself, or FullBody when `Topology` is a RuntimeTopology.
+///
+/// \param text  the whole file
+/// \param name  used in error messages: "name:line: ..."
+/// Errors (kiip::fail, or tryParseMarkerSet's Status; each naming the line): a line without ':'; an unknown limb (the
+/// message lists the known limbs); a limb listed twice (both lines); a label used twice
+/// (both lines); an unterminated quote or empty label; a limb whose label count differs
+/// from the topology's marker count for it (fewer than 3 is always wrong: a rigid fit needs
+/// 3); and, naming the file, a topology limb that the file does not list. With joint
+/// lines: a malformed joint line, a joint defined twice, a joint line read for a
+/// compile-time topology, and every topology check above, on the line of the limb or joint
+/// at fault.
+///
+/// **Example**
+/// \code
+/// auto set = kiip::io::readMarkerSet<kiip::FullBody>("markers.txt");
+/// auto walk = kiip::io::readTrc("walk.trc");
+/// std::vector<int> column = kiip::io::mapMarkers(set, walk.labels);
+/// // marker slot k of a FullBody frame is walk.point(frame, column[k])
+/// \endcode
+template <KiipTopology Topology>
+MarkerSet<Topology> parseMarkerSet(std::string_view text, std::string_view name = "<memory>") {
+  return detail::valueOrFail(MarkerSet<Topology>(),
+                             [&](detail::ParseError& error, MarkerSet<Topology>& set) {
+                               return detail::parseMarkerSet(error, set, text, name);
+                             });
+}
+
+/// parseMarkerSet without exceptions: Ok with the set in `out`, or InvalidInput with
+/// parseMarkerSet's message (cut to Status::kCapacity - 1 characters) and `out` unchanged.
+/// The same with -fno-exceptions (docs/errors.md).
+template <KiipTopology Topology>
+[[nodiscard]] Status tryParseMarkerSet(MarkerSet<Topology>& out, std::string_view text,
+                                       std::string_view name = "<memory>") noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, MarkerSet<Topology>& set) {
+    return detail::parseMarkerSet(error, set, text, name);
+  });
 }
 
 /// Reads a marker-set file; see parseMarkerSet. Errors name the path.
 template <KiipTopology Topology>
 MarkerSet<Topology> readMarkerSet(const std::string& path) {
-  const std::string text = detail::readTextFile(path);
-  return parseMarkerSet<Topology>(text, path);
+  return detail::valueOrFail(MarkerSet<Topology>(),
+                             [&](detail::ParseError& error, MarkerSet<Topology>& set) {
+                               return detail::readMarkerSet(error, set, path);
+                             });
+}
+
+/// readMarkerSet without exceptions, as tryParseMarkerSet (ReaderFailed when the file
+/// cannot be read).
+template <KiipTopology Topology>
+[[nodiscard]] Status tryReadMarkerSet(MarkerSet<Topology>& out, const std::string& path) noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, MarkerSet<Topology>& set) {
+    return detail::readMarkerSet(error, set, path);
+  });
 }
 
 /// The marker-set file for `set`: a comment line, then one `limb: label ...` line per limb
@@ -404,27 +444,17 @@ void writeMarkerSet(const std::string& path, const MarkerSet<Topology>& set) {
   detail::writeTextFile(path, encodeMarkerSet(set));
 }
 
-/// For each topology marker slot (markerOffset order: limb by limb, in the set's label
-/// order), the index of the matching entry of `file_labels` (e.g. MarkerTrajectories::
-/// labels).
-///
-/// Matching trims both sides and is exact (case-sensitive). When no file label matches
-/// exactly and `ignore_prefix` is set, a file label also matches after dropping everything
-/// up to its last ':' ("Subject:LASI" matches LASI), as Vicon writes them.
-/// Errors (kiip::fail): labels of the set that the file lacks (all listed, with their
-/// limbs), and labels that match more than one file column (ambiguous).
-/// Set-up code: allocates.
+namespace detail {
 template <KiipTopology Topology>
-std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
-                            const std::vector<std::string>& file_labels,
-                            bool ignore_prefix = true) {
+bool mapMarkers(ParseError& error, std::vector<int>& column, const MarkerSet<Topology>& set,
+                const std::vector<std::string>& file_labels, bool ignore_prefix) {
   const auto& topology = set.topology;
-  std::vector<int> column(topology.markerCount, -1);
+  column.assign(topology.markerCount, -1);
   std::string missing, ambiguous;
   std::size_t missing_count = 0;
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
     if (set.labels[l].size() != static_cast<std::size_t>(topology.limbMarkers[l]))
-      detail::failAt(set.source, 0,
+      return error.at(set.source, 0,
              "limb '" + std::string(topology.limbName(l)) + "' has " +
                  std::to_string(set.labels[l].size()) + " labels but the topology puts " +
                  std::to_string(topology.limbMarkers[l]) + " markers on it");
@@ -467,12 +497,46 @@ std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
     }
   }
   if (!missing.empty())
-    detail::failAt(set.source, 0,
+    return error.at(set.source, 0,
                    std::to_string(missing_count) + " label(s) of the marker set are not in the "
                    "file: " + missing);
   if (!ambiguous.empty())
-    detail::failAt(set.source, 0, "label(s) match more than one file column: " + ambiguous);
-  return column;
+    return error.at(set.source, 0, "label(s) match more than one file column: " + ambiguous);
+  return true;
+}
+}  // namespace detail
+
+/// For each topology marker slot (markerOffset order: limb by limb, in the set's label
+/// order), the index of the matching entry of `file_labels` (e.g. MarkerTrajectories::
+/// labels).
+///
+/// Matching trims both sides and is exact (case-sensitive). When no file label matches
+/// exactly and `ignore_prefix` is set, a file label also matches after dropping everything
+/// up to its last ':' ("Subject:LASI" matches LASI), as Vicon writes them.
+/// Errors (kiip::fail, or tryMapMarkers' Status): labels of the set that the file lacks (all listed, with their
+/// limbs), and labels that match more than one file column (ambiguous).
+/// Set-up code: allocates.
+template <KiipTopology Topology>
+std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
+                            const std::vector<std::string>& file_labels,
+                            bool ignore_prefix = true) {
+  return detail::valueOrFail(std::vector<int>(),
+                             [&](detail::ParseError& error, std::vector<int>& column) {
+                               return detail::mapMarkers(error, column, set, file_labels,
+                                                         ignore_prefix);
+                             });
+}
+
+/// mapMarkers without exceptions: Ok with the columns in `out`, or InvalidInput with
+/// mapMarkers' message (cut to Status::kCapacity - 1 characters) and `out` unchanged.
+/// The same with -fno-exceptions (docs/errors.md).
+template <KiipTopology Topology>
+[[nodiscard]] Status tryMapMarkers(std::vector<int>& out, const MarkerSet<Topology>& set,
+                                   const std::vector<std::string>& file_labels,
+                                   bool ignore_prefix = true) noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, std::vector<int>& column) {
+    return detail::mapMarkers(error, column, set, file_labels, ignore_prefix);
+  });
 }
 
 }  // namespace kiip::io

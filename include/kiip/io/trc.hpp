@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // TRC (Motion Analysis / OpenSim marker trajectories) read and write: a tab-separated text
 // file of labelled 3-D marker positions per frame, read into MarkerTrajectories and written
-// back from it. Set-up code: allocates, reports bad input with kiip::fail("file:line: ...").
+// back from it. Set-up code: allocates, reports bad input with kiip::fail("file:line: ..."),
+// or as a Status from tryParseTrc / tryReadTrc (noexcept, also without exceptions).
 #pragma once
 
 #include <algorithm>
@@ -15,6 +16,8 @@
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/detail/text_file.hpp"
 #include "kiip/io/detail/text_parse.hpp"
 #include "kiip/io/trajectories.hpp"
@@ -63,37 +66,10 @@ inline bool isMissingCell(std::string_view cell) noexcept {
 
 }  // namespace detail
 
-/// Parses the text of a TRC file.
-///
-/// Reads the three header lines (PathFileType; DataRate CameraRate NumFrames NumMarkers
-/// Units OrigDataRate OrigDataStartFrame OrigNumFrames; their values, matched by key, in any
-/// order), the marker-name line (`Frame# Time name<tab><tab><tab>name...`, or one name per
-/// cell as some writers do; labels are trimmed and may contain spaces), the X1 Y1 Z1 line,
-/// and then one line per frame: `Frame# Time x y z x y z ...`.
-/// - A marker is missing in a frame (all three samples NaN) when any of its three cells is
-///   blank or NaN, or when the line ends before it (trailing markers may be left out).
-/// - Units mm, cm and m (and their spelt-out forms) are kept as "mm", "cm" or "m"; any other
-///   unit is an error. Samples stay in the file's units and axes.
-/// - `firstFrame` is the Frame# of the first data line. The frame count is the number of
-///   data lines; a NumFrames that disagrees with it is not an error (writers that decimate
-///   or crop often leave it stale) and is reported in `header` for callers that care.
-/// - Line endings may be LF, CRLF or CR, mixed; blank lines are skipped.
-///
-/// \param text  the whole file
-/// \param name  used in error messages: "name:line: what is wrong"
-/// \param header  if not null, receives the header values as declared
-/// Errors: kiip::fail with "name:line: ..." (missing header lines, a non-numeric cell,
-/// more coordinates than 3 * NumMarkers, unknown units, a marker-name count that disagrees
-/// with NumMarkers). Allocation is bounded by the size of `text`.
-///
-/// **Example**
-/// \code
-/// kiip::io::MarkerTrajectories walk = kiip::io::readTrc("walk.trc");
-/// Vec3d lasi = walk.point(0, 3) * walk.metresPerUnit();
-/// \endcode
-inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name = "<memory>",
-                                   TrcHeader* header = nullptr) {
-  using namespace detail;
+namespace detail {
+/// parseTrc's parse, into `out`; false at the first error, recorded in `error`.
+inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_view text,
+                     std::string_view name, TrcHeader* header) {
   LineCursor lines(text);
   std::string_view line;
   std::vector<std::string_view> cells;
@@ -101,22 +77,23 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
 
   auto needLine = [&](std::string_view what) {
     if (!lines.next(line))
-      failAt(name, lines.number() + 1, std::string("unexpected end of file: expected ") +
-                                           std::string(what));
+      return error.at(name, lines.number() + 1, "unexpected end of file: expected ", what);
+    return true;
   };
 
-  needLine("the PathFileType line");
+  if (!needLine("the PathFileType line")) return false;
   trcCells(line, cells);
   if (cells.empty() || !equalsIgnoringCase(cells[0], "PathFileType"))
-    failAt(name, lines.number(),
+    return error.at(name, lines.number(),
            "not a TRC file: expected 'PathFileType' first, found " +
                detail::quoted(cells.empty() ? std::string_view() : cells[0]));
   if (cells.size() > 3) head.fileName = std::string(cells[3]);
 
-  needLine("the header keys (DataRate CameraRate NumFrames NumMarkers Units ...)");
+  if (!needLine("the header keys (DataRate CameraRate NumFrames NumMarkers Units ...)"))
+    return false;
   std::vector<std::string_view> keys;
   trcCells(line, keys);
-  needLine("the header values");
+  if (!needLine("the header values")) return false;
   const std::size_t values_line = lines.number();
   trcCells(line, cells);
   std::string_view units_cell;
@@ -124,63 +101,66 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const std::string_view key = keys[k];
     const std::string_view value = k < cells.size() ? cells[k] : std::string_view();
-    auto number = [&](double& out) {
-      if (!parseDouble(value, out) || !std::isfinite(out))
-        failAt(name, values_line, std::string(key) + ": expected a number, found " + detail::quoted(value));
+    auto number = [&](double& v) {
+      if (!parseDouble(value, v) || !std::isfinite(v))
+        return error.at(name, values_line, key, ": expected a number, found ", quoted(value));
+      return true;
     };
-    auto integer = [&](std::int64_t& out) {
-      if (!parseInteger(value, out))
-        failAt(name, values_line,
-               std::string(key) + ": expected an integer, found " + detail::quoted(value));
+    auto integer = [&](std::int64_t& v) {
+      if (!parseInteger(value, v))
+        return error.at(name, values_line, key, ": expected an integer, found ", quoted(value));
+      return true;
     };
+    bool read = true;
     if (equalsIgnoringCase(key, "DataRate")) {
-      number(head.dataRate);
+      read = number(head.dataRate);
       have_rate = true;
     } else if (equalsIgnoringCase(key, "CameraRate")) {
-      if (!value.empty()) number(head.cameraRate);
+      if (!value.empty()) read = number(head.cameraRate);
     } else if (equalsIgnoringCase(key, "NumFrames")) {
-      if (!value.empty()) integer(head.numFrames);
+      if (!value.empty()) read = integer(head.numFrames);
     } else if (equalsIgnoringCase(key, "NumMarkers")) {
-      integer(head.numMarkers);
+      read = integer(head.numMarkers);
       have_markers = true;
     } else if (equalsIgnoringCase(key, "Units")) {
       units_cell = value;
       have_units = true;
     } else if (equalsIgnoringCase(key, "OrigDataRate")) {
-      if (!value.empty()) number(head.origDataRate);
+      if (!value.empty()) read = number(head.origDataRate);
     } else if (equalsIgnoringCase(key, "OrigDataStartFrame")) {
-      if (!value.empty()) integer(head.origDataStartFrame);
+      if (!value.empty()) read = integer(head.origDataStartFrame);
     } else if (equalsIgnoringCase(key, "OrigNumFrames")) {
-      if (!value.empty()) integer(head.origNumFrames);
+      if (!value.empty()) read = integer(head.origNumFrames);
     }
+    if (!read) return false;
   }
-  if (!have_rate) failAt(name, values_line - 1, "the header has no DataRate");
-  if (!have_markers) failAt(name, values_line - 1, "the header has no NumMarkers");
-  if (!have_units) failAt(name, values_line - 1, "the header has no Units");
+  if (!have_rate) return error.at(name, values_line - 1, "the header has no DataRate");
+  if (!have_markers) return error.at(name, values_line - 1, "the header has no NumMarkers");
+  if (!have_units) return error.at(name, values_line - 1, "the header has no Units");
   if (!(head.dataRate > 0.0))
-    failAt(name, values_line, "DataRate must be positive, found " + detail::quoted(cells.empty() ? "" : cells[0]));
+    return error.at(name, values_line, "DataRate must be positive, found " + detail::quoted(cells.empty() ? "" : cells[0]));
   head.units = std::string(units_cell);
   const std::string_view unit = canonicalTrcUnit(units_cell);
   if (unit.empty())
-    failAt(name, values_line, "unknown Units " + detail::quoted(units_cell) + "; expected mm, cm or m");
+    return error.at(name, values_line, "unknown Units " + detail::quoted(units_cell) + "; expected mm, cm or m");
   // Each marker needs at least 3 bytes of text per frame ("\t\t\t"); a NumMarkers larger than
   // the whole file is hostile or corrupt and must not size anything.
   if (head.numMarkers < 0 || static_cast<std::uint64_t>(head.numMarkers) > text.size())
-    failAt(name, values_line, "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
+    return error.at(name, values_line, "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
                                   " is impossible for a file of this size");
   const std::size_t markers = static_cast<std::size_t>(head.numMarkers);
 
-  needLine("the marker-name line (Frame# Time name ...)");
+  if (!needLine("the marker-name line (Frame# Time name ...)")) return false;
   const std::size_t names_line = lines.number();
   splitTabs(line, cells);
   for (auto& cell : cells) cell = trim(cell);
   while (!cells.empty() && cells.back().empty()) cells.pop_back();
   if (cells.size() < 2 || !equalsIgnoringCase(cells[0], "Frame#"))
-    failAt(name, names_line,
+    return error.at(name, names_line,
            "expected the marker-name line to start with 'Frame#' and 'Time', found " +
                detail::quoted(cells.empty() ? std::string_view() : cells[0]));
   const std::vector<std::string_view> names(cells.begin() + 2, cells.end());
-  MarkerTrajectories out;
+  out = MarkerTrajectories();
   out.rate = head.dataRate;
   out.units = std::string(unit);
   out.labels.reserve(markers);
@@ -194,24 +174,24 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
   } else {
     for (std::string_view n : names) {
       if (n.empty())
-        failAt(name, names_line, "a marker name is empty (names must be one per cell, or "
+        return error.at(name, names_line, "a marker name is empty (names must be one per cell, or "
                                  "each followed by two empty cells)");
       out.labels.emplace_back(n);
     }
   }
   if (out.labels.size() != markers)
-    failAt(name, names_line,
+    return error.at(name, names_line,
            "NumMarkers says " + std::to_string(markers) + " markers but this line names " +
                std::to_string(out.labels.size()));
 
-  needLine("the coordinate-name line (X1 Y1 Z1 ...)");
+  if (!needLine("the coordinate-name line (X1 Y1 Z1 ...)")) return false;
   trcCells(line, cells);
   if (markers > 0) {
     std::size_t first = 0;
     while (first < cells.size() && cells[first].empty()) ++first;
     double probe = 0.0;
     if (first < cells.size() && parseDouble(cells[first], probe))
-      failAt(name, lines.number(), "expected the coordinate-name line (X1 Y1 Z1 ...), found "
+      return error.at(name, lines.number(), "expected the coordinate-name line (X1 Y1 Z1 ...), found "
                                    "numbers: is the marker-name line missing?");
   }
 
@@ -225,7 +205,7 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
     splitTabs(line, cells);
     while (!cells.empty() && trim(cells.back()).empty()) cells.pop_back();
     if (cells.size() < 2)
-      failAt(name, at, "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
+      return error.at(name, at, "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
     std::int64_t frame_number = 0;
     double frame_number_real = 0.0, time = 0.0;
     const std::string_view frame_cell = trim(cells[0]);
@@ -234,14 +214,14 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
       if (!parseDouble(frame_cell, frame_number_real) || !std::isfinite(frame_number_real) ||
           frame_number_real != std::floor(frame_number_real) ||
           std::fabs(frame_number_real) > 9e15)
-        failAt(name, at, "Frame#: expected an integer, found " + detail::quoted(frame_cell));
+        return error.at(name, at, "Frame#: expected an integer, found " + detail::quoted(frame_cell));
       frame_number = static_cast<std::int64_t>(frame_number_real);
     }
     if (!parseDouble(trim(cells[1]), time) || !std::isfinite(time))
-      failAt(name, at, "Time: expected a number, found " + detail::quoted(trim(cells[1])));
+      return error.at(name, at, "Time: expected a number, found " + detail::quoted(trim(cells[1])));
     const std::size_t coordinates = cells.size() - 2;
     if (coordinates > 3 * markers)
-      failAt(name, at,
+      return error.at(name, at,
              "expected 3*" + std::to_string(markers) + " coordinates, found " +
                  std::to_string(coordinates));
     if (first_line) {
@@ -265,7 +245,7 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
           continue;
         }
         if (!parseDouble(cell, p[a]))
-          failAt(name, at, "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
+          return error.at(name, at, "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
                                static_cast<char>('X' + a) + "): expected a number, found " +
                                detail::quoted(cell));
         if (!std::isfinite(p[a])) missing = true;
@@ -276,13 +256,86 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
   }
   if (first_line) out.firstFrame = head.origDataStartFrame > 0 ? head.origDataStartFrame : 1;
   if (header != nullptr) *header = std::move(head);
-  return out;
+  return true;
 }
+}  // namespace detail
+
+/// Parses the text of a TRC file.
+///
+/// Reads the three header lines (PathFileType; DataRate CameraRate NumFrames NumMarkers
+/// Units OrigDataRate OrigDataStartFrame OrigNumFrames; their values, matched by key, in any
+/// order), the marker-name line (`Frame# Time name<tab><tab><tab>name...`, or one name per
+/// cell as some writers do; labels are trimmed and may contain spaces), the X1 Y1 Z1 line,
+/// and then one line per frame: `Frame# Time x y z x y z ...`.
+/// - A marker is missing in a frame (all three samples NaN) when any of its three cells is
+///   blank or NaN, or when the line ends before it (trailing markers may be left out).
+/// - Units mm, cm and m (and their spelt-out forms) are kept as "mm", "cm" or "m"; any other
+///   unit is an error. Samples stay in the file's units and axes.
+/// - `firstFrame` is the Frame# of the first data line. The frame count is the number of
+///   data lines; a NumFrames that disagrees with it is not an error (writers that decimate
+///   or crop often leave it stale) and is reported in `header` for callers that care.
+/// - Line endings may be LF, CRLF or CR, mixed; blank lines are skipped.
+///
+/// \param text  the whole file
+/// \param name  used in error messages: "name:line: what is wrong"
+/// \param header  if not null, receives the header values as declared
+/// Errors: kiip::fail with "name:line: ...", or tryParseTrc's Status (missing header lines, a non-numeric cell,
+/// more coordinates than 3 * NumMarkers, unknown units, a marker-name count that disagrees
+/// with NumMarkers). Allocation is bounded by the size of `text`.
+///
+/// **Example**
+/// \code
+/// kiip::io::MarkerTrajectories walk = kiip::io::readTrc("walk.trc");
+/// Vec3d lasi = walk.point(0, 3) * walk.metresPerUnit();
+/// \endcode
+inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name = "<memory>",
+                                   TrcHeader* header = nullptr) {
+  return detail::valueOrFail(MarkerTrajectories(),
+                             [&](detail::ParseError& error, MarkerTrajectories& out) {
+                               return detail::parseTrc(error, out, text, name, header);
+                             });
+}
+
+/// parseTrc without exceptions: Ok with the trajectories in `out` (and `*header` filled),
+/// or InvalidInput with parseTrc's message (cut to Status::kCapacity - 1 characters) and
+/// `out` and `*header` unchanged. The same with -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryParseTrc(MarkerTrajectories& out, std::string_view text,
+                                        std::string_view name = "<memory>",
+                                        TrcHeader* header = nullptr) noexcept {
+  TrcHeader head;
+  const Status status = detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
+    return detail::parseTrc(error, t, text, name, header != nullptr ? &head : nullptr);
+  });
+  if (status && header != nullptr) *header = std::move(head);
+  return status;
+}
+
+
+namespace detail {
+inline bool readTrc(ParseError& error, MarkerTrajectories& out, const std::string& path,
+                    TrcHeader* header) {
+  std::string text;
+  return readTextFile(error, text, path) && parseTrc(error, out, text, path, header);
+}
+}  // namespace detail
 
 /// Reads a TRC file; see parseTrc. Errors name the path: "walk.trc:7: ...".
 inline MarkerTrajectories readTrc(const std::string& path, TrcHeader* header = nullptr) {
-  const std::string text = detail::readTextFile(path);
-  return parseTrc(text, path, header);
+  return detail::valueOrFail(MarkerTrajectories(),
+                             [&](detail::ParseError& error, MarkerTrajectories& out) {
+                               return detail::readTrc(error, out, path, header);
+                             });
+}
+
+/// readTrc without exceptions, as tryParseTrc (ReaderFailed when the file cannot be read).
+[[nodiscard]] inline Status tryReadTrc(MarkerTrajectories& out, const std::string& path,
+                                       TrcHeader* header = nullptr) noexcept {
+  TrcHeader head;
+  const Status status = detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
+    return detail::readTrc(error, t, path, header != nullptr ? &head : nullptr);
+  });
+  if (status && header != nullptr) *header = std::move(head);
+  return status;
 }
 
 /// Writes `trajectories` as TRC text that parseTrc reads back exactly: labels, rate, first

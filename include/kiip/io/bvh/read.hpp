@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
 // Reading BVH: parseBvh turns the text of a file into a BvhFile (the rules it accepts and
-// the errors it gives are listed below), readBvh does the same for a path. The machinery
-// is in io/detail/bvh_parser.hpp, on the lexer every text format shares.
+// the errors it gives are listed below), readBvh does the same for a path; tryParseBvh and
+// tryReadBvh are their noexcept Status forms. The machinery is in io/detail/bvh_parser.hpp.
 #pragma once
 
 #include <string>
 #include <string_view>
 
+#include "kiip/core/status.hpp"
 #include "kiip/io/bvh/file.hpp"
 #include "kiip/io/detail/bvh_parser.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/detail/text_file.hpp"
 
 namespace kiip::io {
@@ -28,8 +30,9 @@ namespace kiip::io {
 ///
 /// \param text  the whole file
 /// \param name  used in error messages: "name:line: ..."
-/// Errors: kiip::fail("name:line: ..."). Allocation is bounded by the size of `text` (a
-/// huge `Frames:` without the data to back it is rejected before anything is reserved).
+/// Errors: kiip::fail("name:line: ..."); tryParseBvh returns them as a Status instead.
+/// Allocation is bounded by the size of `text` (a huge `Frames:` without the data to back
+/// it is rejected before anything is reserved).
 ///
 /// **Example**
 /// \code
@@ -37,13 +40,40 @@ namespace kiip::io {
 /// auto world_T_joint = kiip::io::bvhWorldTransforms(walk, 0);
 /// \endcode
 inline BvhFile parseBvh(std::string_view text, std::string_view name = "<memory>") {
-  return detail::BvhParser(text, name).run();
+  return detail::valueOrFail(BvhFile(), [&](detail::ParseError& error, BvhFile& file) {
+    return detail::BvhParser(text, name, error).run(file);
+  });
 }
+
+/// parseBvh without exceptions: Ok with the file in `out`, or InvalidInput with parseBvh's
+/// message (cut to Status::kCapacity - 1 characters) and `out` unchanged. Works the same
+/// with -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryParseBvh(BvhFile& out, std::string_view text,
+                                        std::string_view name = "<memory>") noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, BvhFile& file) {
+    return detail::BvhParser(text, name, error).run(file);
+  });
+}
+
+namespace detail {
+inline bool readBvh(ParseError& error, BvhFile& file, const std::string& path) {
+  std::string text;
+  return readTextFile(error, text, path) && BvhParser(text, path, error).run(file);
+}
+}  // namespace detail
 
 /// Reads a BVH file; see parseBvh. Errors name the path.
 inline BvhFile readBvh(const std::string& path) {
-  const std::string text = detail::readTextFile(path);
-  return parseBvh(text, path);
+  return detail::valueOrFail(BvhFile(), [&](detail::ParseError& error, BvhFile& file) {
+    return detail::readBvh(error, file, path);
+  });
+}
+
+/// readBvh without exceptions, as tryParseBvh (ReaderFailed when the file cannot be read).
+[[nodiscard]] inline Status tryReadBvh(BvhFile& out, const std::string& path) noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, BvhFile& file) {
+    return detail::readBvh(error, file, path);
+  });
 }
 
 }  // namespace kiip::io

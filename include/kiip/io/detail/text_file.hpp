@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Whole-file text I/O for the text readers and writers (TRC, BVH, marker sets): read a
-// file into a string, write a string to a file, and report failures through kiip::fail.
+// file into a string (an error context's form and a kiip::fail one), write a string to a
+// file (kiip::fail).
 #pragma once
 
 #include <cstdio>
@@ -8,15 +9,17 @@
 #include <string_view>
 
 #include "kiip/config.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 
 namespace kiip::io::detail {
 
-/// The bytes of the file at `path`, unchanged (no line-ending translation). Set-up code:
-/// allocates; a file that cannot be opened or read is a kiip::fail naming the path.
-inline std::string readTextFile(const std::string& path) {
+/// The bytes of the file at `path`, unchanged (no line-ending translation), into `text`.
+/// Set-up code: allocates. A file that cannot be opened or read is an error (ReaderFailed)
+/// naming the path.
+inline bool readTextFile(ParseError& error, std::string& text, const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) fail("cannot open '" + path + "' for reading");
-  std::string text;
+  if (file == nullptr) return error.io("cannot open '", path, "' for reading");
+  text.clear();
   // One read of the whole file when its size is known (no regrowing copies of a large
   // file); then blocks until the end, for pipes or a file that grew meanwhile.
   if (std::fseek(file, 0, SEEK_END) == 0) {
@@ -35,8 +38,14 @@ inline std::string readTextFile(const std::string& path) {
   }
   const bool failed = std::ferror(file) != 0;
   std::fclose(file);
-  if (failed) fail("cannot read '" + path + "'");
-  return text;
+  if (failed) return error.io("cannot read '", path, "'");
+  return true;
+}
+
+/// The same, returning the bytes; errors through kiip::fail.
+inline std::string readTextFile(const std::string& path) {
+  return valueOrFail(std::string(),
+                     [&](ParseError& error, std::string& text) { return readTextFile(error, text, path); });
 }
 
 /// Replaces the file at `path` with `text`, byte for byte. A failure to open, write or
