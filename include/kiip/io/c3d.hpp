@@ -2,7 +2,8 @@
 // C3D files in and out: the reader turns any of the three processor formats (Intel, DEC,
 // MIPS), float or scaled-int points, into MarkerTrajectories in the file's own units and
 // axes; a streaming reader does the same frame by frame in constant memory; the writer
-// produces Intel float files. Hostile input fails with kiip::Error, never a crash.
+// produces Intel float files. Hostile input fails with kiip::Error (or, from tryParseC3d
+// and tryReadC3d, an error Status, also without exceptions), never a crash.
 #pragma once
 
 #include <cstddef>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/io/detail/c3d_bytes.hpp"
 #include "kiip/io/detail/c3d_frame.hpp"
@@ -48,6 +50,13 @@ struct C3dFile {
 inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOptions& options = {},
                  std::string_view name = "<memory>");
 
+/// parseC3d without exceptions: Ok with the file in `out`, or InvalidInput with parseC3d's
+/// message (cut to Status::kCapacity - 1 characters) and `out` unchanged. The same with
+/// -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryParseC3d(C3dFile& out, std::span<const std::uint8_t> bytes,
+                                        const C3dReadOptions& options = {},
+                                        std::string_view name = "<memory>") noexcept;
+
 /// \brief Reads and parses a C3D file; errors as parseC3d, prefixed with the path.
 ///
 /// **Example**
@@ -57,9 +66,15 @@ inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOption
 /// \endcode
 inline C3dFile readC3d(const std::string& path, const C3dReadOptions& options = {});
 
+/// readC3d without exceptions, as tryParseC3d (ReaderFailed when the file cannot be
+/// opened or read).
+[[nodiscard]] inline Status tryReadC3d(C3dFile& out, const std::string& path,
+                                       const C3dReadOptions& options = {}) noexcept;
+
 /// Reads a file frame by frame in constant memory: the header and parameter section are
 /// parsed on construction (same rules and errors as readC3d), then each next() reads one
-/// frame. Class invariant: frameIndex() <= info().frames.
+/// frame. Class invariant: frameIndex() <= info().frames. It has no Status form yet: its
+/// errors go through kiip::fail.
 class C3dStreamReader {
  public:
   explicit C3dStreamReader(const std::string& path, const C3dReadOptions& options = {});

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 // The role mapping file: which character bone carries which semantic role, one
 // `role: bone name` per line, for characters whose names detectRoles cannot read (or to
-// override it). Parse, apply to a character, and write back. Set-up code.
+// override it). Parse, apply to a character (kiip::fail, or a Status from the noexcept
+// try* forms), and write back. Set-up code.
 #pragma once
 
 #include <string>
 #include <string_view>
 
+#include "kiip/core/status.hpp"
 #include "kiip/retarget/character.hpp"
 
 namespace kiip::retarget {
@@ -35,8 +37,18 @@ namespace kiip::retarget {
 inline void applyRoleMap(Character& character, std::string_view text,
                          std::string_view source_name = "<memory>");
 
+/// applyRoleMap without exceptions: Ok, or InvalidInput with applyRoleMap's message (cut
+/// to Status::kCapacity - 1 characters) and `character` unchanged. The same with
+/// -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryApplyRoleMap(Character& character, std::string_view text,
+                                            std::string_view source_name = "<memory>") noexcept;
+
 /// Reads the mapping file at `path` and applies it (applyRoleMap); errors name the path.
 inline void readRoleMap(Character& character, const std::string& path);
+
+/// readRoleMap without exceptions, as tryApplyRoleMap (ReaderFailed when the file cannot
+/// be read).
+[[nodiscard]] inline Status tryReadRoleMap(Character& character, const std::string& path) noexcept;
 
 /// The mapping file for the roles `character` carries now: a comment line, then one line
 /// per mapped joint, roles in SkeletonRole order (spine and neck chains in joint order,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/detail/text_file.hpp"
 #include "kiip/io/detail/text_parse.hpp"
 #include "kiip/retarget/character.hpp"
@@ -38,9 +39,11 @@ inline std::string_view withoutRoleMapComment(std::string_view line) noexcept {
 
 }  // namespace detail
 
-inline void applyRoleMap(Character& character, std::string_view text,
-                         std::string_view source_name) {
-  using io::detail::failAt;
+namespace detail {
+/// applyRoleMap's parse; false at the first error (recorded in `error`, `character`
+/// unchanged).
+inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
+                         std::string_view text, std::string_view source_name) {
   using io::detail::trim;
   std::vector<SkeletonRole> roles(character.size(), SkeletonRole::None);
   std::vector<std::size_t> joint_line(character.size(), 0);
@@ -56,42 +59,42 @@ inline void applyRoleMap(Character& character, std::string_view text,
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
-      failAt(source_name, at, "expected 'role: bone name', found " + io::detail::quoted(content));
+      return error.at(source_name, at, "expected 'role: bone name', found " + io::detail::quoted(content));
     const std::string_view role_text = trim(content.substr(0, colon));
     const std::string_view bone = trim(content.substr(colon + 1));
     if (role_text.empty())
-      failAt(source_name, at, "expected 'role: bone name', found no role before ':'");
+      return error.at(source_name, at, "expected 'role: bone name', found no role before ':'");
     if (bone.empty())
-      failAt(source_name, at, "no bone name after '" + std::string(role_text) + ":'");
+      return error.at(source_name, at, "no bone name after '" + std::string(role_text) + ":'");
     std::string lower(role_text);
     for (char& c : lower)
       if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
     const auto parsed = roleFromName(lower);
     if (!parsed)
-      failAt(source_name, at,
+      return error.at(source_name, at,
              "unknown role " + io::detail::quoted(role_text) +
                  "; known roles: " + detail::knownRoleNames());
     const SkeletonRole role = *parsed;
     if (role == SkeletonRole::None)
-      failAt(source_name, at,
+      return error.at(source_name, at,
              "'none' is not a role to map: leave the bone out and it keeps no role");
     const int joint = character.find(bone);
     if (joint < 0)
-      failAt(source_name, at, "the character has no bone named " + io::detail::quoted(bone));
+      return error.at(source_name, at, "the character has no bone named " + io::detail::quoted(bone));
     const auto j = static_cast<std::size_t>(joint);
     const auto r = static_cast<std::size_t>(role);
     if (joint_line[j] != 0)
-      failAt(source_name, at,
+      return error.at(source_name, at,
              "bone '" + std::string(bone) + "' already has role '" +
                  std::string(roleName(roles[j])) + "' (line " + std::to_string(joint_line[j]) +
                  ")");
     if (!isChainRole(role) && role_line[r] != 0)
-      failAt(source_name, at,
+      return error.at(source_name, at,
              "role '" + std::string(roleName(role)) + "' is already given on line " +
                  std::to_string(role_line[r]) + " (only spine and neck may be given to several bones)");
     if (isChainRole(role) && chain_last[r] >= 0 &&
         !(joint != chain_last[r] && character.isAncestor(chain_last[r], joint)))
-      failAt(source_name, at,
+      return error.at(source_name, at,
              "'" + std::string(roleName(role)) + "' bones go from the hips up, each below the one before, but '" +
                  std::string(bone) + "' is not below '" +
                  character.joints[static_cast<std::size_t>(chain_last[r])].name + "' (line " +
@@ -102,12 +105,41 @@ inline void applyRoleMap(Character& character, std::string_view text,
     chain_last[r] = joint;
   }
   for (std::size_t j = 0; j < character.size(); ++j) character.joints[j].role = roles[j];
+  return true;
+}
+
+inline bool readRoleMap(io::detail::ParseError& error, Character& character,
+                        const std::string& path) {
+  std::string text;
+  return io::detail::readTextFile(error, text, path) &&
+         applyRoleMap(error, character, text, path);
+}
+}  // namespace detail
+
+inline void applyRoleMap(Character& character, std::string_view text,
+                         std::string_view source_name) {
+  io::detail::ParseError error;
+  if (!detail::applyRoleMap(error, character, text, source_name)) fail(error.message());
+}
+
+inline Status tryApplyRoleMap(Character& character, std::string_view text,
+                              std::string_view source_name) noexcept {
+  return io::detail::statusOf([&](io::detail::ParseError& error) {
+    return detail::applyRoleMap(error, character, text, source_name);
+  });
 }
 
 inline void readRoleMap(Character& character, const std::string& path) {
-  const std::string text = io::detail::readTextFile(path);
-  applyRoleMap(character, text, path);
+  io::detail::ParseError error;
+  if (!detail::readRoleMap(error, character, path)) fail(error.message());
 }
+
+inline Status tryReadRoleMap(Character& character, const std::string& path) noexcept {
+  return io::detail::statusOf([&](io::detail::ParseError& error) {
+    return detail::readRoleMap(error, character, path);
+  });
+}
+
 
 inline std::string formatRoleMap(const Character& character) {
   std::string out = "# Kiip role mapping file: 'role: bone name' per line (docs/formats.md)\n";

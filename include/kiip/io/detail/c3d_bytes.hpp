@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // C3D byte-level decoding: the three processor formats (Intel little-endian IEEE, DEC
 // little-endian words with VAX F-floats, MIPS big-endian IEEE), range-checked loads that
-// report "truncated ..." through kiip::fail, and the little-endian writer the encoder uses.
+// report "truncated ..." through an error context (parse_error.hpp), and the little-endian
+// writer the encoder uses.
 #pragma once
 
 #include <bit>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 
 namespace kiip::io {
 
@@ -33,7 +35,8 @@ enum class C3dProcessor : std::uint8_t { Intel = 84, Dec = 85, Mips = 86 };
 
 namespace detail {
 
-/// Every C3D error goes through here so that each message starts with the file's name.
+/// The writer's and the stream reader's errors go through here so that each message
+/// starts with the file's name, as the parser's (ParseError::at with line 0) do.
 [[noreturn]] inline void c3dFail(std::string_view file, const std::string& what) {
   std::string message(file);
   message += ": ";
@@ -84,46 +87,65 @@ namespace detail {
 }
 
 /// Range-checked view of the file's bytes. `what` names the section in error messages.
+/// A load out of range records "file: truncated <what> at byte N" in the error context and
+/// returns false, leaving its output untouched; callers return the false up.
 class C3dBytes {
  public:
-  C3dBytes(std::span<const std::uint8_t> bytes, C3dProcessor proc, std::string_view file)
-      : bytes_(bytes), proc_(proc), file_(file) {}
+  C3dBytes(std::span<const std::uint8_t> bytes, C3dProcessor proc, std::string_view file,
+           ParseError& error) noexcept
+      : bytes_(bytes), proc_(proc), file_(file), error_(&error) {}
 
   [[nodiscard]] std::size_t size() const noexcept { return bytes_.size(); }
   [[nodiscard]] C3dProcessor processor() const noexcept { return proc_; }
   [[nodiscard]] std::string_view file() const noexcept { return file_; }
   [[nodiscard]] const std::uint8_t* data() const noexcept { return bytes_.data(); }
+  [[nodiscard]] ParseError& error() const noexcept { return *error_; }
 
-  /// Fails unless [offset, offset + n) lies within `limit` (and the file).
-  void require(std::size_t offset, std::size_t n, std::size_t limit, const char* what) const {
+  /// True when [offset, offset + n) lies within `limit` (and the file); else the error.
+  [[nodiscard]] bool require(std::size_t offset, std::size_t n, std::size_t limit,
+                             const char* what) const {
     const std::size_t end = limit < bytes_.size() ? limit : bytes_.size();
     if (offset > end || n > end - offset)
-      c3dFail(file_, std::string("truncated ") + what + " at byte " + std::to_string(offset));
+      return error_->at(file_, 0, "truncated ", what, " at byte ", offset);
+    return true;
   }
-  [[nodiscard]] std::uint8_t u8(std::size_t offset, std::size_t limit, const char* what) const {
-    require(offset, 1, limit, what);
-    return bytes_[offset];
+  [[nodiscard]] bool u8(std::size_t offset, std::size_t limit, const char* what,
+                        std::uint8_t& value) const {
+    if (!require(offset, 1, limit, what)) return false;
+    value = bytes_[offset];
+    return true;
   }
-  [[nodiscard]] std::int8_t i8(std::size_t offset, std::size_t limit, const char* what) const {
-    return static_cast<std::int8_t>(u8(offset, limit, what));
+  [[nodiscard]] bool i8(std::size_t offset, std::size_t limit, const char* what,
+                        std::int8_t& value) const {
+    std::uint8_t byte = 0;
+    if (!u8(offset, limit, what, byte)) return false;
+    value = static_cast<std::int8_t>(byte);
+    return true;
   }
-  [[nodiscard]] std::uint16_t u16(std::size_t offset, std::size_t limit, const char* what) const {
-    require(offset, 2, limit, what);
-    return loadU16(bytes_.data() + offset, proc_);
+  [[nodiscard]] bool u16(std::size_t offset, std::size_t limit, const char* what,
+                         std::uint16_t& value) const {
+    if (!require(offset, 2, limit, what)) return false;
+    value = loadU16(bytes_.data() + offset, proc_);
+    return true;
   }
-  [[nodiscard]] std::int16_t i16(std::size_t offset, std::size_t limit, const char* what) const {
-    require(offset, 2, limit, what);
-    return loadI16(bytes_.data() + offset, proc_);
+  [[nodiscard]] bool i16(std::size_t offset, std::size_t limit, const char* what,
+                         std::int16_t& value) const {
+    if (!require(offset, 2, limit, what)) return false;
+    value = loadI16(bytes_.data() + offset, proc_);
+    return true;
   }
-  [[nodiscard]] double real(std::size_t offset, std::size_t limit, const char* what) const {
-    require(offset, 4, limit, what);
-    return loadReal(bytes_.data() + offset, proc_);
+  [[nodiscard]] bool real(std::size_t offset, std::size_t limit, const char* what,
+                          double& value) const {
+    if (!require(offset, 4, limit, what)) return false;
+    value = loadReal(bytes_.data() + offset, proc_);
+    return true;
   }
 
  private:
   std::span<const std::uint8_t> bytes_;
   C3dProcessor proc_;
   std::string_view file_;
+  ParseError* error_;
 };
 
 /// Little-endian (Intel) output, as the writer always produces.

@@ -58,50 +58,60 @@ struct C3dLayout {
   std::uint64_t data_offset = 0;
 };
 
-/// Reads the layout from the first bytes of a file (at least c3dPrefixSize of them).
-inline C3dLayout readC3dLayout(std::span<const std::uint8_t> prefix, std::uint64_t file_size,
-                               const C3dReadOptions& options, std::string_view name) {
-  C3dLayout out;
+/// Reads the layout from the first bytes of a file (at least c3dPrefixSize of them) into
+/// `out` (a default one); false at the first error, recorded in `error`.
+inline bool readC3dLayout(ParseError& error, C3dLayout& out, std::span<const std::uint8_t> prefix,
+                          std::uint64_t file_size, const C3dReadOptions& options,
+                          std::string_view name) {
   C3dInfo& info = out.info;
   std::vector<std::string>& warnings = info.warnings;
-  if (file_size == 0) c3dFail(name, "empty file (0 bytes)");
+  if (file_size == 0) return error.at(name, 0, "empty file (0 bytes)");
   if (file_size < c3d_block || prefix.size() < c3d_block)
-    c3dFail(name, "truncated header: the file has " + std::to_string(file_size) +
+    return error.at(name, 0, "truncated header: the file has " + std::to_string(file_size) +
                       " bytes, a C3D header alone has 512");
   if (prefix[1] != c3d_key)
-    c3dFail(name, "not a C3D file: header byte 2 is " + std::to_string(prefix[1]) + ", expected 80 (0x50)");
+    return error.at(name, 0, "not a C3D file: header byte 2 is " + std::to_string(prefix[1]) + ", expected 80 (0x50)");
   const std::size_t pb = prefix[0];
-  if (pb < 2) c3dFail(name, "parameter section pointer (block " + std::to_string(pb) + ") points into the header");
+  if (pb < 2) return error.at(name, 0, "parameter section pointer (block " + std::to_string(pb) + ") points into the header");
   const std::uint64_t param_at = static_cast<std::uint64_t>(pb - 1) * c3d_block;
   if (param_at + 4 > file_size || param_at + 4 > prefix.size())
-    c3dFail(name, "parameter section pointer (block " + std::to_string(pb) + ", byte " + std::to_string(param_at) +
+    return error.at(name, 0, "parameter section pointer (block " + std::to_string(pb) + ", byte " + std::to_string(param_at) +
                       ") is past the end of the file (" + std::to_string(file_size) + " bytes)");
   const std::uint8_t proc_byte = prefix[static_cast<std::size_t>(param_at) + 3];
   if (proc_byte < 84 || proc_byte > 86)
-    c3dFail(name, "unknown processor type " + std::to_string(proc_byte) + " at byte " +
+    return error.at(name, 0, "unknown processor type " + std::to_string(proc_byte) + " at byte " +
                       std::to_string(param_at + 3) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
   const auto proc = static_cast<C3dProcessor>(proc_byte);
   info.processor = c3dProcessorName(proc);
   info.parameterBlock = pb;
   info.parameterBlocks = prefix[static_cast<std::size_t>(param_at) + 2];
 
-  const C3dBytes in(prefix, proc, name);
+  const C3dBytes in(prefix, proc, name, error);
   constexpr const char* hdr = "header";
-  const std::size_t h_points = in.u16(2, c3d_block, hdr);
-  const std::size_t h_analog_words = in.u16(4, c3d_block, hdr);
-  const std::size_t h_first = in.u16(6, c3d_block, hdr);
-  const std::size_t h_last = in.u16(8, c3d_block, hdr);
-  info.maxInterpolationGap = in.u16(10, c3d_block, hdr);
-  const double h_scale = in.real(12, c3d_block, hdr);
-  const std::size_t h_data_block = in.u16(16, c3d_block, hdr);
-  const std::size_t h_analog_per_frame = in.u16(18, c3d_block, hdr);
-  const double h_rate = in.real(20, c3d_block, hdr);
+  // Within the 512 bytes checked above, so these loads only fail if that check is lost.
+  std::uint16_t points = 0, analog_words = 0, first_frame = 0, last_frame = 0, gap = 0,
+                data_block_word = 0, analog_per_frame = 0;
+  double h_scale = 0.0, h_rate = 0.0;
+  if (!in.u16(2, c3d_block, hdr, points) || !in.u16(4, c3d_block, hdr, analog_words) ||
+      !in.u16(6, c3d_block, hdr, first_frame) || !in.u16(8, c3d_block, hdr, last_frame) ||
+      !in.u16(10, c3d_block, hdr, gap) || !in.real(12, c3d_block, hdr, h_scale) ||
+      !in.u16(16, c3d_block, hdr, data_block_word) ||
+      !in.u16(18, c3d_block, hdr, analog_per_frame) || !in.real(20, c3d_block, hdr, h_rate))
+    return false;
+  const std::size_t h_points = points;
+  const std::size_t h_analog_words = analog_words;
+  const std::size_t h_first = first_frame;
+  const std::size_t h_last = last_frame;
+  info.maxInterpolationGap = gap;
+  const std::size_t h_data_block = data_block_word;
+  const std::size_t h_analog_per_frame = analog_per_frame;
 
   const std::uint64_t section_end = c3dPrefixSize(prefix, file_size);
   if (section_end > prefix.size())
-    c3dFail(name, "internal: parameter section not read (" + std::to_string(section_end) + " bytes needed)");
-  out.parameters = parseParameterSection(in, static_cast<std::size_t>(param_at), static_cast<std::size_t>(section_end),
-                                         warnings);
+    return error.at(name, 0, "internal: parameter section not read (" + std::to_string(section_end) + " bytes needed)");
+  if (!parseParameterSection(in, static_cast<std::size_t>(param_at),
+                             static_cast<std::size_t>(section_end), warnings, out.parameters))
+    return false;
   const C3dParameters& params = out.parameters;
   const auto find = [&](const char* group, const char* param) { return params.find(group, param); };
 
@@ -126,7 +136,7 @@ inline C3dLayout readC3dLayout(std::span<const std::uint8_t> prefix, std::uint64
       warn(warnings, "header scale unusable; POINT:SCALE " + std::to_string(ps) + " is used");
       scale = ps;
     } else {
-      c3dFail(name, "no usable point scale (header " + std::to_string(h_scale) + ")");
+      return error.at(name, 0, "no usable point scale (header " + std::to_string(h_scale) + ")");
     }
   } else if (std::isfinite(ps) && std::fabs(ps - h_scale) > 1e-6 * std::fabs(h_scale)) {
     warn(warnings, "POINT:SCALE " + std::to_string(ps) + " differs from the header's " + std::to_string(h_scale) +
@@ -158,7 +168,7 @@ inline C3dLayout readC3dLayout(std::span<const std::uint8_t> prefix, std::uint64
     const auto* ds = find("POINT", "DATA_START");
     const auto v = ds != nullptr ? ds->count() : std::nullopt;
     if (!v || !usable_block(*v))
-      c3dFail(name, "3D data pointer (header block " + std::to_string(h_data_block) +
+      return error.at(name, 0, "3D data pointer (header block " + std::to_string(h_data_block) +
                         ") is not in the file and POINT:DATA_START gives no usable block");
     warn(warnings, "header 3D data pointer " + std::to_string(h_data_block) + " unusable; POINT:DATA_START " +
                        std::to_string(*v) + " is used");
@@ -237,7 +247,7 @@ inline C3dLayout readC3dLayout(std::span<const std::uint8_t> prefix, std::uint64
       frames = avail / frame_bytes;
     }
     if (frames > avail / frame_bytes)
-      c3dFail(name, "truncated 3D data: " + std::to_string(frames) + " frames of " + std::to_string(frame_bytes) +
+      return error.at(name, 0, "truncated 3D data: " + std::to_string(frames) + " frames of " + std::to_string(frame_bytes) +
                         " bytes need " + std::to_string(frames * frame_bytes) + " bytes from byte " +
                         std::to_string(out.data_offset) + ", the file has " + std::to_string(avail));
   }
@@ -288,7 +298,7 @@ inline C3dLayout readC3dLayout(std::span<const std::uint8_t> prefix, std::uint64
                        " point labels missing or blank; named *<index>");
   info.descriptions = gather("DESCRIPTIONS");
   info.descriptions.resize(info.points);
-  return out;
+  return true;
 }
 
 }  // namespace kiip::io::detail

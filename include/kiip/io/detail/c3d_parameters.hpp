@@ -166,11 +166,12 @@ inline void warn(std::vector<std::string>& warnings, std::string message) {
 ///   first record (Nexus repeats PROCESSING entries), except that differing repeats in
 ///   POINT, ANALOG or TRIAL fail; a parameter of an undeclared group is dropped with a
 ///   warning.
-inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin, std::size_t end,
-                                           std::vector<std::string>& warnings) {
+/// Into `out` (empty); false at the first error, recorded in in.error().
+inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::size_t end,
+                                  std::vector<std::string>& warnings, C3dParameters& out) {
   const std::string_view file = in.file();
+  ParseError& error = in.error();
   constexpr const char* what = "parameter section";
-  C3dParameters out;
   std::array<bool, 129> group_seen{};  // checked while parsing, so at most 128 groups exist
   std::size_t pos = begin + 4;
   while (true) {
@@ -179,32 +180,36 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
                          " without a terminating record");
       break;
     }
-    const std::int8_t name_length = in.i8(pos, end, what);
+    std::int8_t name_length = 0, id = 0;
+    if (!in.i8(pos, end, what, name_length)) return false;
     if (name_length == 0) break;
-    const std::int8_t id = in.i8(pos + 1, end, what);
+    if (!in.i8(pos + 1, end, what, id)) return false;
     const std::size_t length = name_length < 0 ? static_cast<std::size_t>(-name_length)
                                                : static_cast<std::size_t>(name_length);
-    in.require(pos + 2, length, end, what);
+    if (!in.require(pos + 2, length, end, what)) return false;
     const std::string name = C3dParameter::trim(
         std::string_view(reinterpret_cast<const char*>(in.data()) + pos + 2, length));
     const std::size_t offset_at = pos + 2 + length;
-    const std::int16_t next = in.i16(offset_at, end, what);
+    std::int16_t next = 0;
+    if (!in.i16(offset_at, end, what, next)) return false;
     const bool is_group = id < 0;
     if (id == 0)
-      c3dFail(file, "parameter record '" + name + "' at byte " + std::to_string(pos) + " has group id 0");
+      return error.at(file, 0, "parameter record '" + name + "' at byte " + std::to_string(pos) + " has group id 0");
 
     // The record's content, bounded by the section; where it naturally ends (after its
     // description) is only used to repair a byte-swapped next offset.
     C3dParameter p;
     std::size_t data_at = 0, data_end = 0, count = 0, description_at = offset_at + 2;
     if (!is_group) {
-      const std::int8_t type = in.i8(offset_at + 2, end, what);
+      std::int8_t type = 0;
+      if (!in.i8(offset_at + 2, end, what, type)) return false;
       if (type != -1 && type != 1 && type != 2 && type != 4)
-        c3dFail(file, "parameter '" + name + "' at byte " + std::to_string(pos) + " has unknown type " +
+        return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) + " has unknown type " +
                           std::to_string(type));
       p.type = static_cast<C3dType>(type);
-      const std::size_t dims = in.u8(offset_at + 3, end, what);
-      in.require(offset_at + 4, dims, end, what);
+      std::uint8_t dims = 0;
+      if (!in.u8(offset_at + 3, end, what, dims) || !in.require(offset_at + 4, dims, end, what))
+        return false;
       data_at = offset_at + 4 + dims;
       // Element count, saturated just past what the section could hold, so the product
       // of up to 255 byte-sized dimensions can neither overflow nor over-allocate.
@@ -212,20 +217,24 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
       const std::size_t room = (data_at <= end ? end - data_at : 0) / element;
       count = 1;
       for (std::size_t d = 0; d < dims; ++d) {
-        const std::size_t dim = in.u8(offset_at + 4 + d, end, what);
+        std::uint8_t dim = 0;
+        if (!in.u8(offset_at + 4 + d, end, what, dim)) return false;
         p.dimensions.push_back(static_cast<int>(dim));
-        count = std::min(count * dim, room + 1);
+        count = std::min<std::size_t>(count * dim, room + 1);
       }
       if (count > room)
-        c3dFail(file, "parameter '" + name + "' at byte " + std::to_string(pos) +
+        return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) +
                           " extends past the parameter section (section ends at byte " + std::to_string(end) +
                           ")");
       data_end = data_at + count * element;
       description_at = data_end;
     }
-    const std::size_t natural_end =
-        description_at < end ? std::min<std::size_t>(end, description_at + 1 + in.u8(description_at, end, what))
-                             : description_at;
+    std::size_t natural_end = description_at;
+    if (description_at < end) {
+      std::uint8_t n = 0;
+      if (!in.u8(description_at, end, what, n)) return false;
+      natural_end = std::min<std::size_t>(end, description_at + 1 + n);
+    }
 
     // Where this record ends: the next one, or the section's end for the last.
     bool last = next == 0;
@@ -248,7 +257,7 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
                              " has its next offset in the wrong byte order; repaired");
           record_end = natural_end;
         } else {
-          c3dFail(file, "parameter record '" + name + "' at byte " + std::to_string(pos) +
+          return error.at(file, 0, "parameter record '" + name + "' at byte " + std::to_string(pos) +
                             " points past the parameter section (next offset " + std::to_string(next) +
                             " at byte " + std::to_string(offset_at) + ", section ends at byte " +
                             std::to_string(end) + ")");
@@ -258,12 +267,15 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
       }
     }
     // A description whose length byte is at `at`, clipped to this record.
-    const auto description = [&](std::size_t at) -> std::string {
-      if (at >= record_end || at >= end) return {};
-      const std::size_t n = in.u8(at, end, what);
+    const auto description = [&](std::size_t at, std::string& text) {
+      text.clear();
+      if (at >= record_end || at >= end) return true;
+      std::uint8_t n = 0;
+      if (!in.u8(at, end, what, n)) return false;
       const std::size_t avail = record_end - (at + 1);
-      return C3dParameter::trim(std::string_view(reinterpret_cast<const char*>(in.data()) + at + 1,
-                                                 std::min(n, avail)));
+      text = C3dParameter::trim(std::string_view(reinterpret_cast<const char*>(in.data()) + at + 1,
+                                                 std::min<std::size_t>(n, avail)));
+      return true;
     };
     if (is_group) {
       C3dGroup g;
@@ -272,12 +284,12 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
       if (group_seen[static_cast<std::size_t>(g.id)]) {
         const auto first = std::find_if(out.groups.begin(), out.groups.end(),
                                         [&](const C3dGroup& x) { return x.id == g.id; });
-        c3dFail(file, "duplicate group id " + std::to_string(g.id) + " ('" + first->name + "' and '" + name +
+        return error.at(file, 0, "duplicate group id " + std::to_string(g.id) + " ('" + first->name + "' and '" + name +
                           "') at byte " + std::to_string(pos));
       }
       group_seen[static_cast<std::size_t>(g.id)] = true;
       g.locked = name_length < 0;
-      g.description = description(description_at);
+      if (!description(description_at, g.description)) return false;
       out.groups.push_back(std::move(g));
     } else if (data_end > record_end) {
       warn(warnings, "parameter '" + name + "' at byte " + std::to_string(pos) + " overruns the next record; ignored");
@@ -298,7 +310,7 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
           for (std::size_t i = 0; i < count; ++i) p.floats[i] = static_cast<float>(loadReal(d + 4 * i, in.processor()));
           break;
       }
-      p.description = description(description_at);
+      if (!description(description_at, p.description)) return false;
       out.parameters.push_back(std::move(p));
     }
     if (last) break;
@@ -313,7 +325,7 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
     for (std::size_t j = 0; j < i; ++j) {
       if (C3dParameters::sameName(out.groups[i].name, out.groups[j].name)) {
         if (holds_parameters(out.groups[i].id) && holds_parameters(out.groups[j].id))
-          c3dFail(file, "duplicate group '" + out.groups[i].name + "' (ids " + std::to_string(out.groups[j].id) +
+          return error.at(file, 0, "duplicate group '" + out.groups[i].name + "' (ids " + std::to_string(out.groups[j].id) +
                             " and " + std::to_string(out.groups[i].id) + ")");
         warn(warnings, "duplicate group '" + out.groups[i].name + "' (ids " +
                            std::to_string(out.groups[j].id) + " and " + std::to_string(out.groups[i].id) +
@@ -342,7 +354,7 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
                         q.floats == p.floats;
       const bool interpreted = C3dParameters::sameName(p.group, "POINT") || C3dParameters::sameName(p.group, "ANALOG") ||
                                C3dParameters::sameName(p.group, "TRIAL");
-      if (!same && interpreted) c3dFail(file, "duplicate parameter " + p.group + ":" + p.name + " with different values");
+      if (!same && interpreted) return error.at(file, 0, "duplicate parameter " + p.group + ":" + p.name + " with different values");
       ++duplicates;
       continue;
     }
@@ -351,7 +363,7 @@ inline C3dParameters parseParameterSection(const C3dBytes& in, std::size_t begin
   if (duplicates > 0)
     warn(warnings, std::to_string(duplicates) + " repeated parameter records ignored (the first of each is kept)");
   out.parameters = std::move(kept);
-  return out;
+  return true;
 }
 
 }  // namespace detail

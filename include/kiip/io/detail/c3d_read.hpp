@@ -19,9 +19,13 @@
 
 namespace kiip::io {
 
-inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOptions& options, std::string_view name) {
-  detail::C3dLayout layout = detail::readC3dLayout(bytes, bytes.size(), options, name);
-  C3dFile out;
+namespace detail {
+
+/// parseC3d's parse, into `out` (a default one); false at the first error.
+inline bool parseC3d(ParseError& error, C3dFile& out, std::span<const std::uint8_t> bytes,
+                     const C3dReadOptions& options, std::string_view name) {
+  C3dLayout layout;
+  if (!readC3dLayout(error, layout, bytes, bytes.size(), options, name)) return false;
   out.info = std::move(layout.info);
   out.parameters = std::move(layout.parameters);
   MarkerTrajectories& t = out.trajectories;
@@ -29,10 +33,10 @@ inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOption
   t.firstFrame = out.info.firstFrame;
   t.labels = out.info.labels;
   t.units = out.info.units;
-  if (t.labels.empty()) return out;  // no points: nothing to decode (frameCount() is 0)
+  if (t.labels.empty()) return true;  // no points: nothing to decode (frameCount() is 0)
   // readC3dLayout checked that every frame is in `bytes`, so this allocation is bounded
   // by 3 doubles per 8 file bytes at most.
-  const detail::C3dFrameFormat& fmt = layout.format;
+  const C3dFrameFormat& fmt = layout.format;
   const std::size_t frame_bytes = fmt.frameBytes();
   const std::size_t values = fmt.points * 3;
   // Each frame is decoded into a small buffer that stays in cache and then appended, so
@@ -40,13 +44,11 @@ inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOption
   std::vector<double> frame_xyz(values);
   t.xyz.reserve(out.info.frames * values);
   for (std::size_t f = 0; f < out.info.frames; ++f) {
-    detail::decodeC3dFrame(fmt, bytes.data() + layout.data_offset + f * frame_bytes, frame_xyz.data());
+    decodeC3dFrame(fmt, bytes.data() + layout.data_offset + f * frame_bytes, frame_xyz.data());
     t.xyz.insert(t.xyz.end(), frame_xyz.begin(), frame_xyz.end());
   }
-  return out;
+  return true;
 }
-
-namespace detail {
 
 inline bool seekC3dFile(std::FILE* file, std::uint64_t offset) noexcept {
 #if defined(_WIN32)
@@ -56,10 +58,12 @@ inline bool seekC3dFile(std::FILE* file, std::uint64_t offset) noexcept {
 #endif
 }
 
-/// Opens `path` for binary reading and returns its size; fails with a clear message.
-inline std::uint64_t openC3dFile(const std::string& path, std::FILE*& file) {
+/// Opens `path` for binary reading and sets its size; false (ReaderFailed) with a clear
+/// message when it cannot.
+inline bool openC3dFile(ParseError& error, const std::string& path, std::FILE*& file,
+                        std::uint64_t& file_size) {
   file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) c3dFail(path, "cannot open file");
+  if (file == nullptr) return error.io(path, ": cannot open file");
 #if defined(_WIN32)
   const bool at_end = _fseeki64(file, 0, SEEK_END) == 0;
   const long long size = at_end ? _ftelli64(file) : -1;
@@ -70,16 +74,18 @@ inline std::uint64_t openC3dFile(const std::string& path, std::FILE*& file) {
   if (size < 0 || !seekC3dFile(file, 0)) {
     std::fclose(file);
     file = nullptr;
-    c3dFail(path, "cannot determine the file size");
+    return error.io(path, ": cannot determine the file size");
   }
-  return static_cast<std::uint64_t>(size);
+  file_size = static_cast<std::uint64_t>(size);
+  return true;
 }
 
-/// Reads n bytes at `offset`; fails naming the offset when fewer arrive.
-inline void readC3dBytes(std::FILE* file, const std::string& path, std::uint64_t offset, std::uint8_t* to,
-                         std::size_t n) {
+/// Reads n bytes at `offset`; false (ReaderFailed) naming the offset when fewer arrive.
+inline bool readC3dBytes(ParseError& error, std::FILE* file, const std::string& path,
+                         std::uint64_t offset, std::uint8_t* to, std::size_t n) {
   if (!seekC3dFile(file, offset) || std::fread(to, 1, n, file) != n)
-    c3dFail(path, "read error: " + std::to_string(n) + " bytes at byte " + std::to_string(offset));
+    return error.io(path, ": read error: ", n, " bytes at byte ", offset);
+  return true;
 }
 
 /// Owns a FILE* for the scope of a reader function.
@@ -90,23 +96,55 @@ struct C3dFileGuard {
   }
 };
 
-}  // namespace detail
-
-inline C3dFile readC3d(const std::string& path, const C3dReadOptions& options) {
-  detail::C3dFileGuard guard;
-  const std::uint64_t size = detail::openC3dFile(path, guard.file);
+/// readC3d's read and parse, into `out` (a default one); false at the first error.
+inline bool readC3d(ParseError& error, C3dFile& out, const std::string& path,
+                    const C3dReadOptions& options) {
+  C3dFileGuard guard;
+  std::uint64_t size = 0;
+  if (!openC3dFile(error, path, guard.file, size)) return false;
   // Not value-initialised: every byte is overwritten by the read (or the read fails).
   const std::size_t n = static_cast<std::size_t>(size);
   const std::unique_ptr<std::uint8_t[]> bytes = std::make_unique_for_overwrite<std::uint8_t[]>(n);
-  if (n > 0) detail::readC3dBytes(guard.file, path, 0, bytes.get(), n);
+  if (n > 0 && !readC3dBytes(error, guard.file, path, 0, bytes.get(), n)) return false;
   std::fclose(guard.file);
   guard.file = nullptr;
-  return parseC3d(std::span<const std::uint8_t>(bytes.get(), n), options, path);
+  return parseC3d(error, out, std::span<const std::uint8_t>(bytes.get(), n), options, path);
+}
+
+}  // namespace detail
+
+inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOptions& options,
+                        std::string_view name) {
+  return detail::valueOrFail(C3dFile(), [&](detail::ParseError& error, C3dFile& file) {
+    return detail::parseC3d(error, file, bytes, options, name);
+  });
+}
+
+inline Status tryParseC3d(C3dFile& out, std::span<const std::uint8_t> bytes,
+                          const C3dReadOptions& options, std::string_view name) noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, C3dFile& file) {
+    return detail::parseC3d(error, file, bytes, options, name);
+  });
+}
+
+inline C3dFile readC3d(const std::string& path, const C3dReadOptions& options) {
+  return detail::valueOrFail(C3dFile(), [&](detail::ParseError& error, C3dFile& file) {
+    return detail::readC3d(error, file, path, options);
+  });
+}
+
+inline Status tryReadC3d(C3dFile& out, const std::string& path,
+                         const C3dReadOptions& options) noexcept {
+  return detail::statusOf(out, [&](detail::ParseError& error, C3dFile& file) {
+    return detail::readC3d(error, file, path, options);
+  });
 }
 
 inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOptions& options) : path_(path) {
+  detail::ParseError error;
   std::FILE* file = nullptr;
-  const std::uint64_t size = detail::openC3dFile(path_, file);
+  std::uint64_t size = 0;
+  if (!detail::openC3dFile(error, path_, file, size)) fail(error.message());
   file_.reset(file);
   // Read just the header and parameter section, growing as c3dPrefixSize asks.
   std::vector<std::uint8_t> prefix;
@@ -115,9 +153,12 @@ inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOp
     if (need <= prefix.size()) break;
     const std::size_t had = prefix.size();
     prefix.resize(static_cast<std::size_t>(need));
-    detail::readC3dBytes(file_.get(), path_, had, prefix.data() + had, prefix.size() - had);
+    if (!detail::readC3dBytes(error, file_.get(), path_, had, prefix.data() + had,
+                              prefix.size() - had))
+      fail(error.message());
   }
-  detail::C3dLayout layout = detail::readC3dLayout(prefix, size, options, path_);
+  detail::C3dLayout layout;
+  if (!detail::readC3dLayout(error, layout, prefix, size, options, path_)) fail(error.message());
   info_ = std::move(layout.info);
   parameters_ = std::move(layout.parameters);
   format_ = layout.format;
