@@ -4,7 +4,9 @@
 // its reason, in this process, without aborting; each ok case must return Ok. Each fail case
 // runs in a child process whose fail handler sends the message to the parent and exits 0:
 // it must reach the handler, with its message (returning normally, exiting otherwise or
-// crashing fails). Exit code 0 when every check passed, 1 otherwise.
+// crashing fails). Each loader case's try* form must return its Status in this process, and
+// its throwing form, in a child, must reach the handler with the same message. Exit code 0
+// when every check passed, 1 otherwise.
 #include <kiip/config.hpp>
 
 #if KIIP_USE_EXCEPTIONS || defined(__cpp_exceptions) || defined(__EXCEPTIONS)
@@ -110,7 +112,31 @@ int main() {
                      message.c_str(), c.expected);
   }
 
-  std::printf("kiip_test_no_exceptions: %d checks, %d failed (%zu status cases, %zu fail cases)\n",
-              checks, failures, status_cases.size(), fail_cases.size());
+  // The loaders: the try* form returns the Status here, in this process; the throwing form,
+  // in a child, reaches the fail handler with the same message.
+  const auto loader_cases = kiip::test::loaderCases();
+  KIIP_NOEXC_CHECK(loader_cases.size() >= 25u, "loaderCases", "only %zu cases",
+                   loader_cases.size());
+  for (const kiip::test::LoaderCase& c : loader_cases) {
+    const kiip::Status status = c.tryRun();  // an abort here ends the test with a signal
+    const std::string reason(status.reason());
+    KIIP_NOEXC_CHECK(!status.isOk(), c.name, "Ok (%s)", reason.c_str());
+    KIIP_NOEXC_CHECK(status.code() == c.code, c.name, "code '%s', expected '%s'",
+                     std::string(kiip::toString(status.code())).c_str(),
+                     std::string(kiip::toString(c.code)).c_str());
+    KIIP_NOEXC_CHECK(reason.find(c.expected) != std::string::npos, c.name, "'%s' lacks '%s'",
+                     reason.c_str(), c.expected);
+    std::string message;
+    const int code = runInChild(c.run, message);
+    KIIP_NOEXC_CHECK(code == 0, c.name,
+                     "the throwing form's child %s (code %d) instead of calling the fail handler",
+                     code == 2 ? "returned normally" : "ended otherwise", code);
+    KIIP_NOEXC_CHECK(kiip::test::sameMessage(status, message), c.name,
+                     "the handler got '%s', the Status holds '%s'", message.c_str(), reason.c_str());
+  }
+
+  std::printf("kiip_test_no_exceptions: %d checks, %d failed (%zu status cases, %zu fail cases, "
+              "%zu loader cases)\n",
+              checks, failures, status_cases.size(), fail_cases.size(), loader_cases.size());
   return failures == 0 ? 0 : 1;
 }
