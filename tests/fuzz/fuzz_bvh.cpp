@@ -1,21 +1,29 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target for the BVH reader: any input either parses or fails with kiip::Error,
-// and whatever parses survives forward kinematics and an encode/parse round trip.
+// tryParseBvh agrees (the same file, or an error Status with the same message), and
+// whatever parses survives forward kinematics and an encode/parse round trip.
 #include <kiip/io/bvh.hpp>
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <string>
 #include <string_view>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  kiip::io::BvhFile file;
+  kiip::io::BvhFile file, tried;
+  const kiip::Status status = kiip::io::tryParseBvh(tried, text, "fuzz.bvh");
   try {
     file = kiip::io::parseBvh(text, "fuzz.bvh");
-  } catch (const kiip::Error&) {
+  } catch (const kiip::Error& e) {
+    // The noexcept form refuses the same input, with the start of the same message.
+    const std::string_view message = e.what(), reason = status.reason();
+    if (status || reason.empty() || message.substr(0, reason.size()) != reason) std::abort();
     return 0;
   }
+  if (!status || tried.values != file.values || tried.joints.size() != file.joints.size())
+    std::abort();
   if (file.values.size() != file.frames * file.channelCount()) std::abort();
   if (file.frames > 0) {
     (void)kiip::io::bvhWorldTransforms(file, 0);

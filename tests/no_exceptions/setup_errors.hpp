@@ -204,6 +204,10 @@ inline std::span<const std::uint8_t> truncatedData(const std::vector<std::uint8_
   return {bytes.data(), bytes.size() - 500};
 }
 
+inline std::string_view asText(const std::vector<std::uint8_t>& bytes) {
+  return {reinterpret_cast<const char*>(bytes.data()), bytes.size()};
+}
+
 /// The TRC cut after its first line.
 inline std::string truncatedTrc() {
   const std::string text = io::encodeTrc(threeMarkers());
@@ -259,6 +263,18 @@ inline std::string fullBodyTrc() {
     for (std::size_t m = 0; m < t.labels.size(); ++m)
       t.setPoint(f, m, Vec3d(double(m), double(f), 1.0));
   return io::encodeTrc(t, "full.trc");
+}
+
+/// Files for the cases whose message names the path: made once per process (the parent,
+/// before the no-exceptions build forks a case's child, which so sees the same path) and
+/// removed when it ends.
+inline const std::string& badKeyC3dFile() {
+  static const TempFile file(asText(c3dWithBadKey()), ".c3d");
+  return file.path();
+}
+inline const std::string& threeMarkerTrcFile() {
+  static const TempFile file(threeMarkerTrc(), ".trc");
+  return file.path();
 }
 
 using Reader = io::FileReader<double, FullBody>;
@@ -509,6 +525,21 @@ inline std::vector<StatusCase> okCases() {
                                            io::parseC3d(bytes, {}, "take.c3d").trajectories),
                       "tryParseC3d and parseC3d differ");
        }},
+      {"C3dStreamReader::tryOpen: a valid file, as readC3d", "",
+       [] {
+         const std::vector<std::uint8_t> bytes = c3dBytes();
+         const TempFile file(asText(bytes), ".c3d");
+         if (file.path().empty()) return Status(StatusCode::ReaderFailed, "no temporary file");
+         std::optional<io::C3dStreamReader> reader;
+         if (Status s = io::C3dStreamReader::tryOpen(reader, file.path()); !s) return s;
+         const io::C3dFile whole = io::readC3d(file.path());
+         std::vector<double> xyz(3 * reader->info().points);
+         bool same = reader->info().frames == 4 && reader->info().labels == whole.info.labels;
+         for (std::size_t f = 0; same && reader->next(std::span<double>(xyz)); ++f)
+           for (std::size_t i = 0; i < xyz.size(); ++i)
+             same = same && xyz[i] == whole.trajectories.xyz[f * xyz.size() + i];
+         return agree(same && reader->frameIndex() == 4, "tryOpen and readC3d differ");
+       }},
       {"tryParseTrc: a valid file, as parseTrc", "",
        [] {
          const std::string text = threeMarkerTrc();
@@ -708,6 +739,20 @@ inline std::vector<LoaderCase> loaderCases() {
          return io::tryReadC3d(out, kMissingFile);
        },
        [] { (void)io::readC3d(kMissingFile); }},
+      {"C3dStreamReader: a missing file", "/nonexistent-kiip-dir/take.c3d: cannot open file",
+       unreadable,
+       [] {
+         std::optional<io::C3dStreamReader> out;
+         return io::C3dStreamReader::tryOpen(out, kMissingFile);
+       },
+       [] { io::C3dStreamReader reader(kMissingFile); }},
+      {"C3dStreamReader: a header without the C3D key", ": not a C3D file: header byte 2 is 81",
+       bad,
+       [] {
+         std::optional<io::C3dStreamReader> out;
+         return io::C3dStreamReader::tryOpen(out, badKeyC3dFile());
+       },
+       [] { io::C3dStreamReader reader(badKeyC3dFile()); }},
       // BVH
       {"parseBvh: a missing brace", "take.bvh:7: expected '{', found 'OFFSET'", bad,
        [] {
@@ -872,14 +917,10 @@ inline std::vector<LoaderCase> loaderCases() {
       {"FileReader::open: a marker set that does not fit the file",
        "label(s) of the marker set are not in the file: 'l0m0' (lower_torso)", bad,
        [] {
-         const TempFile file(threeMarkerTrc(), ".trc");
          std::optional<Reader> out;
-         return Reader::tryOpen(out, file.path(), fullMarkerSet());
+         return Reader::tryOpen(out, threeMarkerTrcFile(), fullMarkerSet());
        },
-       [] {
-         const TempFile file(threeMarkerTrc(), ".trc");
-         (void)Reader::open(file.path(), fullMarkerSet());
-       }},
+       [] { (void)Reader::open(threeMarkerTrcFile(), fullMarkerSet()); }},
       {"FileReader: a mapping of the wrong size", "file reader: the marker mapping has the wrong size",
        bad,
        [] {

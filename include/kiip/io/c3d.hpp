@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -22,6 +23,7 @@
 #include "kiip/io/detail/c3d_frame.hpp"
 #include "kiip/io/detail/c3d_info.hpp"
 #include "kiip/io/detail/c3d_parameters.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/trajectories.hpp"
 
 namespace kiip::io {
@@ -73,11 +75,18 @@ inline C3dFile readC3d(const std::string& path, const C3dReadOptions& options = 
 
 /// Reads a file frame by frame in constant memory: the header and parameter section are
 /// parsed on construction (same rules and errors as readC3d), then each next() reads one
-/// frame. Class invariant: frameIndex() <= info().frames. It has no Status form yet: its
-/// errors go through kiip::fail.
+/// frame. Class invariant: frameIndex() <= info().frames.
 class C3dStreamReader {
  public:
+  /// Opens `path`; errors (kiip::fail) as readC3d's.
   explicit C3dStreamReader(const std::string& path, const C3dReadOptions& options = {});
+
+  /// The constructor without exceptions: Ok with the reader in `out`, or readC3d's Status
+  /// (ReaderFailed when the file cannot be opened or read, else InvalidInput) with `out`
+  /// unchanged. The same with -fno-exceptions. The frame reads below still report a file
+  /// cut short through kiip::fail.
+  [[nodiscard]] static Status tryOpen(std::optional<C3dStreamReader>& out, const std::string& path,
+                                      const C3dReadOptions& options = {}) noexcept;
 
   [[nodiscard]] const C3dInfo& info() const noexcept { return info_; }
   [[nodiscard]] const C3dParameters& parameters() const noexcept { return parameters_; }
@@ -115,6 +124,10 @@ class C3dStreamReader {
   struct FileCloser {
     void operator()(std::FILE* f) const noexcept { std::fclose(f); }
   };
+  struct Unopened {};
+  explicit C3dStreamReader(Unopened) noexcept {}
+  /// The constructor's work; false at the first error, recorded in `error`.
+  bool open(detail::ParseError& error, const std::string& path, const C3dReadOptions& options);
   /// The bytes of frame frame_, reading the next block when the buffer is used up.
   const std::uint8_t* frameBytes();
 

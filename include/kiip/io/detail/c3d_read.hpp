@@ -140,11 +140,27 @@ inline Status tryReadC3d(C3dFile& out, const std::string& path,
   });
 }
 
-inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOptions& options) : path_(path) {
+inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOptions& options) {
   detail::ParseError error;
+  if (!open(error, path, options)) fail(error.message());
+}
+
+inline Status C3dStreamReader::tryOpen(std::optional<C3dStreamReader>& out, const std::string& path,
+                                       const C3dReadOptions& options) noexcept {
+  return detail::statusOf([&](detail::ParseError& error) {
+    C3dStreamReader reader{Unopened{}};
+    if (!reader.open(error, path, options)) return false;
+    out.emplace(std::move(reader));
+    return true;
+  });
+}
+
+inline bool C3dStreamReader::open(detail::ParseError& error, const std::string& path,
+                                  const C3dReadOptions& options) {
+  path_ = path;
   std::FILE* file = nullptr;
   std::uint64_t size = 0;
-  if (!detail::openC3dFile(error, path_, file, size)) fail(error.message());
+  if (!detail::openC3dFile(error, path_, file, size)) return false;
   file_.reset(file);
   // Read just the header and parameter section, growing as c3dPrefixSize asks.
   std::vector<std::uint8_t> prefix;
@@ -155,10 +171,10 @@ inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOp
     prefix.resize(static_cast<std::size_t>(need));
     if (!detail::readC3dBytes(error, file_.get(), path_, had, prefix.data() + had,
                               prefix.size() - had))
-      fail(error.message());
+      return false;
   }
   detail::C3dLayout layout;
-  if (!detail::readC3dLayout(error, layout, prefix, size, options, path_)) fail(error.message());
+  if (!detail::readC3dLayout(error, layout, prefix, size, options, path_)) return false;
   info_ = std::move(layout.info);
   parameters_ = std::move(layout.parameters);
   format_ = layout.format;
@@ -173,6 +189,7 @@ inline C3dStreamReader::C3dStreamReader(const std::string& path, const C3dReadOp
     buffer_.resize(block_frames * frame_bytes);
   }
   scratch_.resize(format_.points * 3);
+  return true;
 }
 
 inline const std::uint8_t* C3dStreamReader::frameBytes() {
