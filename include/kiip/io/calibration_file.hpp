@@ -249,8 +249,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
       return error.at(name, at, "expected a count, found " + detail::quoted(tokens[1]));
     if (n != expected)
       return error.at(name, at,
-             "the file has " + std::to_string(n) + " " + std::string(what) + " but " + shown +
-                 " has " + std::to_string(expected));
+          "the file has " + std::to_string(n) + " " + std::string(what) + " but " + shown +
+              " has " + std::to_string(expected));
     return true;
   };
   auto names = [&](std::string_view what, std::string_view one, std::size_t expected,
@@ -258,13 +258,13 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     if (!count(what, expected)) return false;
     if (tokens.size() != 2 + expected)
       return error.at(name, at,
-             "'" + std::string(what) + " " + std::to_string(expected) + "' must be followed by " +
-                 std::to_string(expected) + " names, found " + std::to_string(tokens.size() - 2));
+          "'" + std::string(what) + " " + std::to_string(expected) + "' must be followed by " +
+              std::to_string(expected) + " names, found " + std::to_string(tokens.size() - 2));
     for (std::size_t i = 0; i < expected; ++i)
       if (tokens[2 + i] != name_of(i))
         return error.at(name, at,
-               std::string(one) + " " + std::to_string(i + 1) + " is " + detail::quoted(tokens[2 + i]) +
-                   " in the file but '" + std::string(name_of(i)) + "' in " + shown);
+            std::string(one) + " " + std::to_string(i + 1) + " is " + detail::quoted(tokens[2 + i]) +
+                " in the file but '" + std::string(name_of(i)) + "' in " + shown);
     return true;
   };
   auto once = [&](bool& seen, std::string_view key) {
@@ -275,8 +275,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
   auto sized = [&](std::size_t n, std::string_view form) {
     if (tokens.size() != n)
       return error.at(name, at,
-             "expected '" + std::string(form) + "' (" + std::to_string(n) + " items), found " +
-                 std::to_string(tokens.size()) + " items");
+          "expected '" + std::string(form) + "' (" + std::to_string(n) + " items), found " +
+              std::to_string(tokens.size()) + " items");
     return true;
   };
 
@@ -291,16 +291,16 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
       first = false;
       if (tokens[0] != "kiip-calibration")
         return error.at(name, at, "not a Kiip calibration file: expected 'kiip-calibration " +
-                             std::to_string(calibrationFileVersion) + "', found " +
-                             detail::quoted(content));
+                        std::to_string(calibrationFileVersion) + "', found " +
+                        detail::quoted(content));
       std::uint64_t version = 0;
       if (tokens.size() != 2 || !detail::parseCount(tokens[1], version))
         return error.at(name, at, "expected 'kiip-calibration <version>', found " + detail::quoted(content));
       if (version != static_cast<std::uint64_t>(calibrationFileVersion))
         return error.at(name, at,
-               "calibration file version " + std::to_string(version) +
-                   " is not supported; this Kiip reads version " +
-                   std::to_string(calibrationFileVersion));
+                        "calibration file version " + std::to_string(version) +
+                            " is not supported; this Kiip reads version " +
+                            std::to_string(calibrationFileVersion));
       continue;
     }
     const std::string_view key = tokens[0];
@@ -310,8 +310,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
       if (!once(have_topology, key) || !sized(2, "topology <name>")) return false;
       if (!topology_name.empty() && tokens[1] != topology_name)
         return error.at(name, at,
-               "the calibration is for topology " + detail::quoted(tokens[1]) + ", not '" +
-                   std::string(topology_name) + "'");
+                        "the calibration is for topology " + detail::quoted(tokens[1]) + ", not '" +
+                            std::string(topology_name) + "'");
     } else if (key == "scalar") {
       if (!once(have_scalar, key) || !sized(2, "scalar float|double")) return false;
       if (tokens[1] != "float" && tokens[1] != "double")
@@ -327,8 +327,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     } else if (key == "skeleton") {
       if (tokens.size() != 4 && !(tokens.size() == 5 && tokens[4] == "hinge"))
         return error.at(name, at,
-               "expected 'skeleton <joint> <parent limb> <child limb> [hinge]', found " +
-                   detail::quoted(content));
+                        "expected 'skeleton <joint> <parent limb> <child limb> [hinge]', found " +
+                            detail::quoted(content));
       const auto joint = T.findJoint(tokens[1]);
       if (!joint) return error.at(name, at, "unknown joint " + detail::quoted(tokens[1]) + " in " + shown);
       const auto j = static_cast<std::size_t>(*joint);
@@ -341,10 +341,10 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
       const bool hinge = tokens.size() == 5;
       if (tokens[2] != parent || tokens[3] != child || hinge != static_cast<bool>(T.jointHinge[j]))
         return error.at(name, at,
-               "joint '" + std::string(tokens[1]) + "' joins " + std::string(tokens[2]) + " to " +
-                   std::string(tokens[3]) + (hinge ? " (hinge)" : "") + " in the file but " +
-                   std::string(parent) + " to " + std::string(child) +
-                   (T.jointHinge[j] ? " (hinge)" : "") + " in " + shown);
+            "joint '" + std::string(tokens[1]) + "' joins " + std::string(tokens[2]) + " to " +
+                std::string(tokens[3]) + (hinge ? " (hinge)" : "") + " in the file but " +
+                std::string(parent) + " to " + std::string(child) +
+                (T.jointHinge[j] ? " (hinge)" : "") + " in " + shown);
     } else if (key == "markers") {
       if (!once(have_markers, key) || !count("markers", T.markerCount) ||
           !sized(2, "markers <count>"))
@@ -352,8 +352,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     } else if (key == "marker" || key == "joint" || key == "limb") {
       if (!header_done)
         return error.at(name, at,
-               "'" + std::string(key) +
-                   "' before the header (topology, scalar, limbs, joints, markers) is complete");
+            "'" + std::string(key) +
+                "' before the header (topology, scalar, limbs, joints, markers) is complete");
       if (key == "marker") {
         if (!sized(6, "marker <limb> <n> x y z")) return false;
         const auto limb = T.findLimb(tokens[1]);
@@ -363,12 +363,12 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
         if (!detail::parseCount(tokens[2], n) || n < 1 ||
             n > static_cast<std::uint64_t>(T.limbMarkers[l]))
           return error.at(name, at,
-                 "marker number " + detail::quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
-                     "' must be 1 to " + std::to_string(T.limbMarkers[l]));
+              "marker number " + detail::quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
+                  "' must be 1 to " + std::to_string(T.limbMarkers[l]));
         const auto m = static_cast<std::size_t>(T.markerOffset[l]) + static_cast<std::size_t>(n - 1);
         if (have_marker[m])
           return error.at(name, at, "marker " + std::string(tokens[1]) + " " + std::string(tokens[2]) +
-                               " is given twice");
+                          " is given twice");
         have_marker[m] = 1;
         if (!vec(3, c.markerTemplate[m])) return false;
       } else if (key == "joint") {
@@ -415,8 +415,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
   if (first) return error.at(name, 0, "empty file: not a Kiip calibration file");
   if (!ended)
     return error.at(name, lines.number(),
-           "the file ends without 'end': it is truncated (last line " +
-               std::to_string(lines.number()) + ")");
+                    "the file ends without 'end': it is truncated (last line " +
+                        std::to_string(lines.number()) + ")");
   std::string missing;
   auto note = [&](std::string what) {
     if (missing.size() > 200) return;

@@ -173,8 +173,8 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
     if (const std::string_view joint = jointLineName(head); !joint.empty()) {
       if (!own_skeleton)
         return error.at(name, at,
-               "a joint line defines the file's own skeleton, but this marker set is read for "
-               "a compile-time topology; read it with a RuntimeTopology");
+            "a joint line defines the file's own skeleton, but this marker set is read for "
+            "a compile-time topology; read it with a RuntimeTopology");
       std::vector<std::string_view> words;
       std::string_view rest = content.substr(colon + 1);
       for (;;) {
@@ -187,13 +187,13 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
       }
       if (words.size() < 2 || words.size() > 3 || (words.size() == 3 && words[2] != "hinge"))
         return error.at(name, at,
-               "expected 'joint NAME: PARENT_LIMB CHILD_LIMB' (optionally followed by "
-               "'hinge'), found " + detail::quoted(content));
+                        "expected 'joint NAME: PARENT_LIMB CHILD_LIMB' (optionally followed by "
+                        "'hinge'), found " + detail::quoted(content));
       for (const JointLine& other : joints)
         if (other.name == joint)
           return error.at(name, at,
-                 "joint '" + std::string(joint) + "' is already defined on line " +
-                     std::to_string(other.line));
+                          "joint '" + std::string(joint) + "' is already defined on line " +
+                              std::to_string(other.line));
       joints.push_back({std::string(joint), std::string(words[0]), std::string(words[1]),
                         words.size() == 3, at});
       continue;
@@ -207,23 +207,23 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
       if (l == limb_names.size()) {
         if (l >= capacity)
           return error.at(name, at,
-                 "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
-                     ", but this RuntimeTopology holds at most " + std::to_string(capacity) +
-                     " limbs (MaxLimbs)");
+              "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
+                  ", but this RuntimeTopology holds at most " + std::to_string(capacity) +
+                  " limbs (MaxLimbs)");
         limb_names.emplace_back(limb_name);
       }
     } else {
       const auto limb = topology.findLimb(limb_name);
       if (!limb)
         return error.at(name, at,
-               "unknown limb " + detail::quoted(limb_name) + "; known limbs: " +
-                   knownLimbs(topology));
+                        "unknown limb " + detail::quoted(limb_name) + "; known limbs: " +
+                            knownLimbs(topology));
       l = static_cast<std::size_t>(*limb);
     }
     if (limb_line[l] != 0)
       return error.at(name, at,
-             "limb '" + std::string(limb_name) + "' is already listed on line " +
-                 std::to_string(limb_line[l]));
+                      "limb '" + std::string(limb_name) + "' is already listed on line " +
+                          std::to_string(limb_line[l]));
     limb_line[l] = at;
     std::string_view rest = content.substr(colon + 1);
     auto& labels = set.labels[l];
@@ -239,7 +239,7 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
         rest.remove_prefix(close + 1);
         if (!rest.empty() && !isBlank(rest.front()))
           return error.at(name, at, "expected a blank after the quoted label \"" + std::string(label) +
-                               "\", found " + detail::quoted(rest));
+                          "\", found " + detail::quoted(rest));
         if (label.empty()) return error.at(name, at, "an empty label (\"\")");
       } else {
         std::size_t stop = 0;
@@ -248,7 +248,7 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
         rest.remove_prefix(stop);
         if (label.find('"') != std::string_view::npos)
           return error.at(name, at, "a '\"' inside the label " + detail::quoted(label) +
-                               "; quote the whole label instead");
+                          "; quote the whole label instead");
       }
       for (const Seen& s : seen)
         if (s.label == label) {
@@ -264,27 +264,27 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
     if (own_skeleton) {
       if (labels.size() < 3)
         return error.at(name, at,
-               "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                   " label(s); a rigid fit needs at least 3");
+            "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                " label(s); a rigid fit needs at least 3");
       if (labels.size() > static_cast<std::size_t>(Traits::limbMarkerCapacity))
         return error.at(name, at,
-               "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                   " labels, but this RuntimeTopology holds at most " +
-                   std::to_string(Traits::limbMarkerCapacity) +
-                   " markers on one limb (MaxLimbMarkers)");
+            "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                " labels, but this RuntimeTopology holds at most " +
+                std::to_string(Traits::limbMarkerCapacity) +
+                " markers on one limb (MaxLimbMarkers)");
       continue;
     }
     const std::size_t expected = static_cast<std::size_t>(topology.limbMarkers[l]);
     if (labels.size() < 3)
       return error.at(name, at,
-             "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                 " label(s); a rigid fit needs at least 3, and the topology puts " +
-                 std::to_string(expected) + " markers on it");
+                      "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                          " label(s); a rigid fit needs at least 3, and the topology puts " +
+                          std::to_string(expected) + " markers on it");
     if (labels.size() != expected)
       return error.at(name, at,
-             "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                 " labels but the topology puts " + std::to_string(expected) +
-                 " markers on it");
+                      "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
+                          " labels but the topology puts " + std::to_string(expected) +
+                          " markers on it");
   }
   if constexpr (Traits::isRuntime) {
     if (own_skeleton) {
@@ -455,9 +455,9 @@ bool mapMarkers(ParseError& error, std::vector<int>& column, const MarkerSet<Top
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
     if (set.labels[l].size() != static_cast<std::size_t>(topology.limbMarkers[l]))
       return error.at(set.source, 0,
-             "limb '" + std::string(topology.limbName(l)) + "' has " +
-                 std::to_string(set.labels[l].size()) + " labels but the topology puts " +
-                 std::to_string(topology.limbMarkers[l]) + " markers on it");
+                      "limb '" + std::string(topology.limbName(l)) + "' has " +
+                          std::to_string(set.labels[l].size()) + " labels but the topology puts " +
+                          std::to_string(topology.limbMarkers[l]) + " markers on it");
     for (std::size_t m = 0; m < set.labels[l].size(); ++m) {
       const std::string_view want = detail::trim(set.labels[l][m]);
       int exact = -1, by_suffix = -1, exact_count = 0, suffix_count = 0;
@@ -498,8 +498,8 @@ bool mapMarkers(ParseError& error, std::vector<int>& column, const MarkerSet<Top
   }
   if (!missing.empty())
     return error.at(set.source, 0,
-                   std::to_string(missing_count) + " label(s) of the marker set are not in the "
-                   "file: " + missing);
+                    std::to_string(missing_count) + " label(s) of the marker set are not in the "
+                    "file: " + missing);
   if (!ambiguous.empty())
     return error.at(set.source, 0, "label(s) match more than one file column: " + ambiguous);
   return true;

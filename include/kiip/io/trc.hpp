@@ -85,8 +85,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
   trcCells(line, cells);
   if (cells.empty() || !equalsIgnoringCase(cells[0], "PathFileType"))
     return error.at(name, lines.number(),
-           "not a TRC file: expected 'PathFileType' first, found " +
-               detail::quoted(cells.empty() ? std::string_view() : cells[0]));
+                    "not a TRC file: expected 'PathFileType' first, found " +
+                        detail::quoted(cells.empty() ? std::string_view() : cells[0]));
   if (cells.size() > 3) head.fileName = std::string(cells[3]);
 
   if (!needLine("the header keys (DataRate CameraRate NumFrames NumMarkers Units ...)"))
@@ -147,7 +147,7 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
   // the whole file is hostile or corrupt and must not size anything.
   if (head.numMarkers < 0 || static_cast<std::uint64_t>(head.numMarkers) > text.size())
     return error.at(name, values_line, "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
-                                  " is impossible for a file of this size");
+                    " is impossible for a file of this size");
   const std::size_t markers = static_cast<std::size_t>(head.numMarkers);
 
   if (!needLine("the marker-name line (Frame# Time name ...)")) return false;
@@ -157,8 +157,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
   while (!cells.empty() && cells.back().empty()) cells.pop_back();
   if (cells.size() < 2 || !equalsIgnoringCase(cells[0], "Frame#"))
     return error.at(name, names_line,
-           "expected the marker-name line to start with 'Frame#' and 'Time', found " +
-               detail::quoted(cells.empty() ? std::string_view() : cells[0]));
+                    "expected the marker-name line to start with 'Frame#' and 'Time', found " +
+                        detail::quoted(cells.empty() ? std::string_view() : cells[0]));
   const std::vector<std::string_view> names(cells.begin() + 2, cells.end());
   out = MarkerTrajectories();
   out.rate = head.dataRate;
@@ -175,14 +175,14 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     for (std::string_view n : names) {
       if (n.empty())
         return error.at(name, names_line, "a marker name is empty (names must be one per cell, or "
-                                 "each followed by two empty cells)");
+                        "each followed by two empty cells)");
       out.labels.emplace_back(n);
     }
   }
   if (out.labels.size() != markers)
     return error.at(name, names_line,
-           "NumMarkers says " + std::to_string(markers) + " markers but this line names " +
-               std::to_string(out.labels.size()));
+                    "NumMarkers says " + std::to_string(markers) + " markers but this line names " +
+                        std::to_string(out.labels.size()));
 
   if (!needLine("the coordinate-name line (X1 Y1 Z1 ...)")) return false;
   trcCells(line, cells);
@@ -192,7 +192,7 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     double probe = 0.0;
     if (first < cells.size() && parseDouble(cells[first], probe))
       return error.at(name, lines.number(), "expected the coordinate-name line (X1 Y1 Z1 ...), found "
-                                   "numbers: is the marker-name line missing?");
+                      "numbers: is the marker-name line missing?");
   }
 
   // Each frame line holds at least "1\t0\n": a bound on how many frames the rest can hold.
@@ -222,8 +222,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     const std::size_t coordinates = cells.size() - 2;
     if (coordinates > 3 * markers)
       return error.at(name, at,
-             "expected 3*" + std::to_string(markers) + " coordinates, found " +
-                 std::to_string(coordinates));
+                      "expected 3*" + std::to_string(markers) + " coordinates, found " +
+                          std::to_string(coordinates));
     if (first_line) {
       out.firstFrame = frame_number;
       out.xyz.reserve(std::min(max_frames, head.numFrames > 0
@@ -246,8 +246,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
         }
         if (!parseDouble(cell, p[a]))
           return error.at(name, at, "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
-                               static_cast<char>('X' + a) + "): expected a number, found " +
-                               detail::quoted(cell));
+                          static_cast<char>('X' + a) + "): expected a number, found " +
+                          detail::quoted(cell));
         if (!std::isfinite(p[a])) missing = true;
       }
       if (missing) continue;

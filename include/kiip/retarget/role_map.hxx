@@ -72,12 +72,12 @@ inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
     const auto parsed = roleFromName(lower);
     if (!parsed)
       return error.at(source_name, at,
-             "unknown role " + io::detail::quoted(role_text) +
-                 "; known roles: " + detail::knownRoleNames());
+                      "unknown role " + io::detail::quoted(role_text) +
+                          "; known roles: " + detail::knownRoleNames());
     const SkeletonRole role = *parsed;
     if (role == SkeletonRole::None)
       return error.at(source_name, at,
-             "'none' is not a role to map: leave the bone out and it keeps no role");
+                      "'none' is not a role to map: leave the bone out and it keeps no role");
     const int joint = character.find(bone);
     if (joint < 0)
       return error.at(source_name, at, "the character has no bone named " + io::detail::quoted(bone));
@@ -85,20 +85,20 @@ inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
     const auto r = static_cast<std::size_t>(role);
     if (joint_line[j] != 0)
       return error.at(source_name, at,
-             "bone '" + std::string(bone) + "' already has role '" +
-                 std::string(roleName(roles[j])) + "' (line " + std::to_string(joint_line[j]) +
-                 ")");
+          "bone '" + std::string(bone) + "' already has role '" +
+              std::string(roleName(roles[j])) + "' (line " + std::to_string(joint_line[j]) +
+              ")");
     if (!isChainRole(role) && role_line[r] != 0)
       return error.at(source_name, at,
-             "role '" + std::string(roleName(role)) + "' is already given on line " +
-                 std::to_string(role_line[r]) + " (only spine and neck may be given to several bones)");
+          "role '" + std::string(roleName(role)) + "' is already given on line " +
+              std::to_string(role_line[r]) + " (only spine and neck may be given to several bones)");
     if (isChainRole(role) && chain_last[r] >= 0 &&
         !(joint != chain_last[r] && character.isAncestor(chain_last[r], joint)))
       return error.at(source_name, at,
-             "'" + std::string(roleName(role)) + "' bones go from the hips up, each below the one before, but '" +
-                 std::string(bone) + "' is not below '" +
-                 character.joints[static_cast<std::size_t>(chain_last[r])].name + "' (line " +
-                 std::to_string(role_line[r]) + ")");
+          "'" + std::string(roleName(role)) + "' bones go from the hips up, each below the one before, but '" +
+              std::string(bone) + "' is not below '" +
+              character.joints[static_cast<std::size_t>(chain_last[r])].name + "' (line " +
+              std::to_string(role_line[r]) + ")");
     roles[j] = role;
     joint_line[j] = at;
     role_line[r] = at;

@@ -109,7 +109,7 @@ class BvhParser {
       if (!lex_.next(token_)) {
         const Open& o = open_.back();
         return error_.at(name_, lex_.line(), "unexpected end of file inside joint '",
-               file_.joints[o.joint].name, "' (opened on line ", o.line, ")");
+                         file_.joints[o.joint].name, "' (opened on line ", o.line, ")");
       }
       if (!item()) return false;
     }
@@ -143,7 +143,7 @@ class BvhParser {
       return error_.at(name_, at, detail::quoted(token_), " inside joint '", joint.name, "': a '}' is missing");
     } else {
       return error_.at(name_, at, "expected OFFSET, CHANNELS, JOINT, End Site or '}' in joint '",
-             joint.name, "', found ", detail::quoted(token_));
+                       joint.name, "', found ", detail::quoted(token_));
     }
     return true;
   }
@@ -158,11 +158,11 @@ class BvhParser {
     for (std::uint64_t c = 0; c < count; ++c) {
       if (!lex_.next(token_))
         return error_.at(name_, lex_.line(), "unexpected end of file: CHANNELS ", count, " lists only ", c,
-               " channels");
+                         " channels");
       BvhChannel channel{};
       if (!bvhChannelFromName(token_, channel))
         return error_.at(name_, lex_.tokenLine(), "CHANNELS ", count, " lists only ", c,
-               " channel names, then ", detail::quoted(token_), " (expected Xposition ... Zrotation)");
+            " channel names, then ", detail::quoted(token_), " (expected Xposition ... Zrotation)");
       joint.channels.push_back(channel);
     }
     return true;
@@ -202,7 +202,7 @@ class BvhParser {
       if (found_prefix.empty())
         return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found ", detail::quoted(token_));
       return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found '", found_prefix, token_,
-             '\'');
+                       '\'');
     }
     if (!expectToken(what)) return false;
     if (token_ == ":" && !expectToken(what)) return false;
@@ -216,10 +216,10 @@ class BvhParser {
     if (!expectToken("'MOTION'")) return false;
     if (equalsIgnoringCase(token_, "ROOT"))
       return error_.at(name_, lex_.tokenLine(),
-             "a second ROOT: files with several hierarchies are not supported");
+                       "a second ROOT: files with several hierarchies are not supported");
     if (!equalsIgnoringCase(token_, "MOTION"))
       return error_.at(name_, lex_.tokenLine(), "expected 'MOTION' after the hierarchy, found ",
-             detail::quoted(token_));
+                       detail::quoted(token_));
 
     if (!expectToken("'Frames:'")) return false;
     frames_line_ = lex_.tokenLine();
@@ -235,7 +235,7 @@ class BvhParser {
     if (!parseDouble(value, file_.frameTime) || !std::isfinite(file_.frameTime) ||
         file_.frameTime < 0.0)
       return error_.at(name_, lex_.tokenLine(), "expected the frame time in seconds (>= 0), found ",
-             detail::quoted(value));
+                       detail::quoted(value));
     const std::size_t time_line = lex_.line();
     if (const std::string_view rest = lex_.restOfLine(); !rest.empty())
       return error_.at(name_, time_line, "unexpected ", detail::quoted(rest), " after the frame time");
@@ -248,7 +248,7 @@ class BvhParser {
     // Every value takes at least two bytes ("0 "), so the rest of the text bounds the frames.
     if (channels > 0 && frames > lex_.remaining() / (2 * channels) + 1)
       return error_.at(name_, frames_line_, "Frames: ", frames, " needs ", frames, " x ", channels,
-             " values but the motion section has only ", lex_.remaining(), " bytes");
+                       " values but the motion section has only ", lex_.remaining(), " bytes");
     file_.frames = static_cast<std::size_t>(frames);
     return true;
   }
@@ -273,7 +273,7 @@ class BvhParser {
         double v = 0.0;
         if (!parseDouble(cell, v) || !std::isfinite(v))
           return error_.at(name_, at, "value ", found + 1, ": expected a finite number, found ",
-                 detail::quoted(cell));
+                           detail::quoted(cell));
         file_.values.push_back(v);
         ++found;
       } while (nextWord(rest, cell));
@@ -283,7 +283,7 @@ class BvhParser {
     }
     if (read != file_.frames)
       return error_.at(name_, frames_line_, "'Frames: ", file_.frames, "' but the file has ", read,
-             " motion lines");
+                       " motion lines");
     return true;
   }
 

@@ -205,7 +205,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       if (!in.i8(offset_at + 2, end, what, type)) return false;
       if (type != -1 && type != 1 && type != 2 && type != 4)
         return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) + " has unknown type " +
-                          std::to_string(type));
+                        std::to_string(type));
       p.type = static_cast<C3dType>(type);
       std::uint8_t dims = 0;
       if (!in.u8(offset_at + 3, end, what, dims) || !in.require(offset_at + 4, dims, end, what))
@@ -224,8 +224,8 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       }
       if (count > room)
         return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) +
-                          " extends past the parameter section (section ends at byte " + std::to_string(end) +
-                          ")");
+            " extends past the parameter section (section ends at byte " + std::to_string(end) +
+            ")");
       data_end = data_at + count * element;
       description_at = data_end;
     }
@@ -258,9 +258,9 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
           record_end = natural_end;
         } else {
           return error.at(file, 0, "parameter record '" + name + "' at byte " + std::to_string(pos) +
-                            " points past the parameter section (next offset " + std::to_string(next) +
-                            " at byte " + std::to_string(offset_at) + ", section ends at byte " +
-                            std::to_string(end) + ")");
+              " points past the parameter section (next offset " + std::to_string(next) +
+              " at byte " + std::to_string(offset_at) + ", section ends at byte " +
+              std::to_string(end) + ")");
         }
       } else {
         record_end = static_cast<std::size_t>(target);
@@ -285,7 +285,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
         const auto first = std::find_if(out.groups.begin(), out.groups.end(),
                                         [&](const C3dGroup& x) { return x.id == g.id; });
         return error.at(file, 0, "duplicate group id " + std::to_string(g.id) + " ('" + first->name + "' and '" + name +
-                          "') at byte " + std::to_string(pos));
+                        "') at byte " + std::to_string(pos));
       }
       group_seen[static_cast<std::size_t>(g.id)] = true;
       g.locked = name_length < 0;
@@ -326,7 +326,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       if (C3dParameters::sameName(out.groups[i].name, out.groups[j].name)) {
         if (holds_parameters(out.groups[i].id) && holds_parameters(out.groups[j].id))
           return error.at(file, 0, "duplicate group '" + out.groups[i].name + "' (ids " + std::to_string(out.groups[j].id) +
-                            " and " + std::to_string(out.groups[i].id) + ")");
+                          " and " + std::to_string(out.groups[i].id) + ")");
         warn(warnings, "duplicate group '" + out.groups[i].name + "' (ids " +
                            std::to_string(out.groups[j].id) + " and " + std::to_string(out.groups[i].id) +
                            "); the empty one is ignored");

@@ -4,17 +4,18 @@
 // `Status tryParseX(T& out, ...) noexcept` (a Status, with or without exceptions).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <utility>
 
-#if KIIP_USE_EXCEPTIONS
-#include <exception>
-#endif
-
 #include "kiip/config.hpp"
 #include "kiip/core/status.hpp"
 #include "kiip/io/detail/text_parse.hpp"
+
+#if KIIP_USE_EXCEPTIONS
+#include <exception>
+#endif
 
 namespace kiip::io::detail {
 

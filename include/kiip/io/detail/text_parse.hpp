@@ -2,7 +2,8 @@
 // The one lexer of every text format (TRC, BVH, marker sets, role maps, calibration files):
 // lines with numbers (LF, CRLF or lone CR), blank-separated words within a line, tokens
 // across lines (BVH's hierarchy), trimming, locale-free number parsing and shortest
-// round-trip formatting, and errors that name "file:line", built only when they happen.
+// round-trip formatting, and the pieces of error messages (appendParts, joined by failWith
+// and by the parsers' error context, parse_error.hpp), built only when they happen.
 #pragma once
 
 #include <bit>
@@ -365,20 +366,6 @@ void appendParts(std::string& out, const Parts&... parts) {
 template <class... Parts>
 [[noreturn]] void failWith(const Parts&... parts) {
   std::string text;
-  appendParts(text, parts...);
-  fail(text);
-}
-
-/// Reports an error in the input: "name:line: message" (or "name: message" for line 0),
-/// the message joined from `parts` as in failWith.
-template <class... Parts>
-[[noreturn]] void failAt(std::string_view name, std::size_t line, const Parts&... parts) {
-  std::string text(name);
-  if (line > 0) {
-    text += ':';
-    appendNumber(text, line);
-  }
-  text += ": ";
   appendParts(text, parts...);
   fail(text);
 }
