@@ -205,8 +205,8 @@ namespace detail {
 /// error, recorded in `error`.
 template <class S, class Topology>
 bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::string_view text,
-                       const TopologyTraitsOf<Topology>& topology,
-                       std::string_view topology_name, std::string_view name) {
+                       const TopologyTraitsOf<Topology>& topology, std::string_view topology_name,
+                       std::string_view name) {
   static_assert(std::is_same_v<S, float> || std::is_same_v<S, double>,
                 "kiip: calibration files hold float or double calibrations");
   const auto& T = topology;
@@ -242,15 +242,14 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
            number(tokens[index + 2], v.z());
   };
   auto count = [&](std::string_view what, std::size_t expected) {
-    if (tokens.size() < 2)
-      return error.at(name, at, "'" + std::string(what) + "' needs a count");
+    if (tokens.size() < 2) return error.at(name, at, "'" + std::string(what) + "' needs a count");
     std::uint64_t n = 0;
     if (!detail::parseCount(tokens[1], n))
       return error.at(name, at, "expected a count, found " + detail::quoted(tokens[1]));
     if (n != expected)
       return error.at(name, at,
-          "the file has " + std::to_string(n) + " " + std::string(what) + " but " + shown +
-              " has " + std::to_string(expected));
+                      "the file has " + std::to_string(n) + " " + std::string(what) + " but " +
+                          shown + " has " + std::to_string(expected));
     return true;
   };
   auto names = [&](std::string_view what, std::string_view one, std::size_t expected,
@@ -258,13 +257,15 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     if (!count(what, expected)) return false;
     if (tokens.size() != 2 + expected)
       return error.at(name, at,
-          "'" + std::string(what) + " " + std::to_string(expected) + "' must be followed by " +
-              std::to_string(expected) + " names, found " + std::to_string(tokens.size() - 2));
+                      "'" + std::string(what) + " " + std::to_string(expected) +
+                          "' must be followed by " + std::to_string(expected) + " names, found " +
+                          std::to_string(tokens.size() - 2));
     for (std::size_t i = 0; i < expected; ++i)
       if (tokens[2 + i] != name_of(i))
         return error.at(name, at,
-            std::string(one) + " " + std::to_string(i + 1) + " is " + detail::quoted(tokens[2 + i]) +
-                " in the file but '" + std::string(name_of(i)) + "' in " + shown);
+                        std::string(one) + " " + std::to_string(i + 1) + " is " +
+                            detail::quoted(tokens[2 + i]) + " in the file but '" +
+                            std::string(name_of(i)) + "' in " + shown);
     return true;
   };
   auto once = [&](bool& seen, std::string_view key) {
@@ -275,8 +276,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
   auto sized = [&](std::size_t n, std::string_view form) {
     if (tokens.size() != n)
       return error.at(name, at,
-          "expected '" + std::string(form) + "' (" + std::to_string(n) + " items), found " +
-              std::to_string(tokens.size()) + " items");
+                      "expected '" + std::string(form) + "' (" + std::to_string(n) +
+                          " items), found " + std::to_string(tokens.size()) + " items");
     return true;
   };
 
@@ -290,12 +291,14 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     if (first) {
       first = false;
       if (tokens[0] != "kiip-calibration")
-        return error.at(name, at, "not a Kiip calibration file: expected 'kiip-calibration " +
-                        std::to_string(calibrationFileVersion) + "', found " +
-                        detail::quoted(content));
+        return error.at(name, at,
+                        "not a Kiip calibration file: expected 'kiip-calibration " +
+                            std::to_string(calibrationFileVersion) + "', found " +
+                            detail::quoted(content));
       std::uint64_t version = 0;
       if (tokens.size() != 2 || !detail::parseCount(tokens[1], version))
-        return error.at(name, at, "expected 'kiip-calibration <version>', found " + detail::quoted(content));
+        return error.at(name, at,
+                        "expected 'kiip-calibration <version>', found " + detail::quoted(content));
       if (version != static_cast<std::uint64_t>(calibrationFileVersion))
         return error.at(name, at,
                         "calibration file version " + std::to_string(version) +
@@ -315,7 +318,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
     } else if (key == "scalar") {
       if (!once(have_scalar, key) || !sized(2, "scalar float|double")) return false;
       if (tokens[1] != "float" && tokens[1] != "double")
-        return error.at(name, at, "expected 'float' or 'double', found " + detail::quoted(tokens[1]));
+        return error.at(name, at,
+                        "expected 'float' or 'double', found " + detail::quoted(tokens[1]));
     } else if (key == "limbs") {
       if (!once(have_limbs, key) ||
           !names("limbs", "limb", T.limbCount, [&](std::size_t l) { return T.limbName(l); }))
@@ -330,7 +334,8 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
                         "expected 'skeleton <joint> <parent limb> <child limb> [hinge]', found " +
                             detail::quoted(content));
       const auto joint = T.findJoint(tokens[1]);
-      if (!joint) return error.at(name, at, "unknown joint " + detail::quoted(tokens[1]) + " in " + shown);
+      if (!joint)
+        return error.at(name, at, "unknown joint " + detail::quoted(tokens[1]) + " in " + shown);
       const auto j = static_cast<std::size_t>(*joint);
       if (have_skeleton[j])
         return error.at(name, at, "'skeleton " + std::string(tokens[1]) + "' is given twice");
@@ -341,17 +346,19 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
       const bool hinge = tokens.size() == 5;
       if (tokens[2] != parent || tokens[3] != child || hinge != static_cast<bool>(T.jointHinge[j]))
         return error.at(name, at,
-            "joint '" + std::string(tokens[1]) + "' joins " + std::string(tokens[2]) + " to " +
-                std::string(tokens[3]) + (hinge ? " (hinge)" : "") + " in the file but " +
-                std::string(parent) + " to " + std::string(child) +
-                (T.jointHinge[j] ? " (hinge)" : "") + " in " + shown);
+                        "joint '" + std::string(tokens[1]) + "' joins " + std::string(tokens[2]) +
+                            " to " + std::string(tokens[3]) + (hinge ? " (hinge)" : "") +
+                            " in the file but " + std::string(parent) + " to " +
+                            std::string(child) + (T.jointHinge[j] ? " (hinge)" : "") + " in " +
+                            shown);
     } else if (key == "markers") {
       if (!once(have_markers, key) || !count("markers", T.markerCount) ||
           !sized(2, "markers <count>"))
         return false;
     } else if (key == "marker" || key == "joint" || key == "limb") {
       if (!header_done)
-        return error.at(name, at,
+        return error.at(
+            name, at,
             "'" + std::string(key) +
                 "' before the header (topology, scalar, limbs, joints, markers) is complete");
       if (key == "marker") {
@@ -363,20 +370,21 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
         if (!detail::parseCount(tokens[2], n) || n < 1 ||
             n > static_cast<std::uint64_t>(T.limbMarkers[l]))
           return error.at(name, at,
-              "marker number " + detail::quoted(tokens[2]) + " of limb '" + std::string(tokens[1]) +
-                  "' must be 1 to " + std::to_string(T.limbMarkers[l]));
+                          "marker number " + detail::quoted(tokens[2]) + " of limb '" +
+                              std::string(tokens[1]) + "' must be 1 to " +
+                              std::to_string(T.limbMarkers[l]));
         const auto m = static_cast<std::size_t>(T.markerOffset[l]) + static_cast<std::size_t>(n - 1);
         if (have_marker[m])
-          return error.at(name, at, "marker " + std::string(tokens[1]) + " " + std::string(tokens[2]) +
-                          " is given twice");
+          return error.at(name, at,
+                          "marker " + std::string(tokens[1]) + " " + std::string(tokens[2]) +
+                              " is given twice");
         have_marker[m] = 1;
         if (!vec(3, c.markerTemplate[m])) return false;
       } else if (key == "joint") {
         // An optional 13th token marks a joint no trial moved (calibrateTrials).
         const bool uncalibrated = tokens.size() == 13 && tokens[12] == "uncalibrated";
         if (uncalibrated) tokens.pop_back();
-        if (!sized(12, "joint <name> parent x y z child x y z bone b [uncalibrated]"))
-          return false;
+        if (!sized(12, "joint <name> parent x y z child x y z bone b [uncalibrated]")) return false;
         const auto joint = T.findJoint(tokens[1]);
         if (!joint) return error.at(name, at, "unknown joint " + detail::quoted(tokens[1]));
         const auto j = static_cast<std::size_t>(*joint);
@@ -453,24 +461,23 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
 /// Every field must appear exactly once, and the file must end with `end` (so a truncated
 /// file is an error). The topology name, the limb and joint counts and names (in order) and
 /// the marker count must match `Topology` (`topology`, for a RuntimeTopology), and so must
-/// each `skeleton` line where the file has them (a RuntimeTopology's file does). Numbers may be hexadecimal or decimal floats;
-/// non-finite ones are errors. A file saved from float loads into double exactly; one saved
-/// from double loads into float rounded to nearest (as Calibration::cast).
-/// Errors (kiip::fail, or tryDecodeCalibration's Status; naming the line): a missing or
-/// unknown first line or version, a
-/// topology mismatch, an unknown key, limb, joint or marker number, a field given twice,
-/// a wrong number of values, a bad number, text after `end`, a missing field.
+/// each `skeleton` line where the file has them (a RuntimeTopology's file does). Numbers may be
+/// hexadecimal or decimal floats; non-finite ones are errors. A file saved from float loads into
+/// double exactly; one saved from double loads into float rounded to nearest (as
+/// Calibration::cast).
+/// Errors (kiip::fail, or tryDecodeCalibration's Status; naming the line): a missing or unknown
+/// first line or version, a topology mismatch, an unknown key, limb, joint or marker number, a
+/// field given twice, a wrong number of values, a bad number, text after `end`, a missing field.
 /// Set-up code: allocates.
 template <class S, class Topology>
 Calibration<S, Topology> decodeCalibration(std::string_view text,
                                            const TopologyTraitsOf<Topology>& topology,
                                            std::string_view topology_name = {},
                                            std::string_view name = "<memory>") {
-  return detail::valueOrFail(Calibration<S, Topology>(topology),
-                             [&](detail::ParseError& error, Calibration<S, Topology>& c) {
-                               return detail::decodeCalibration(error, c, text, topology,
-                                                                topology_name, name);
-                             });
+  return detail::valueOrFail(Calibration<S, Topology>(topology), [&](detail::ParseError& error,
+                                                                     Calibration<S, Topology>& c) {
+    return detail::decodeCalibration(error, c, text, topology, topology_name, name);
+  });
 }
 
 /// decodeCalibration without exceptions: Ok with the calibration in `out`, or InvalidInput
@@ -499,7 +506,7 @@ Calibration<S, Topology> decodeCalibration(std::string_view text,
 }
 /// tryDecodeCalibration for a compile-time topology.
 template <class S, class Topology>
-  requires TopologyDescription<Topology>
+requires TopologyDescription<Topology>
 [[nodiscard]] Status tryDecodeCalibration(Calibration<S, Topology>& out, std::string_view text,
                                           std::string_view topology_name = {},
                                           std::string_view name = "<memory>") noexcept {
@@ -529,23 +536,20 @@ template <class S, class Topology>
   requires TopologyDescription<Topology>
 Calibration<S, Topology> loadCalibration(const std::string& path,
                                          std::string_view topology_name = {}) {
-  return detail::valueOrFail(Calibration<S, Topology>(),
-                             [&](detail::ParseError& error, Calibration<S, Topology>& c) {
-                               return detail::loadCalibration(error, c, path,
-                                                              TopologyTraits<Topology>{},
-                                                              topology_name);
-                             });
+    return detail::valueOrFail(
+        Calibration<S, Topology>(), [&](detail::ParseError& error, Calibration<S, Topology>& c) {
+          return detail::loadCalibration(error, c, path, TopologyTraits<Topology>{}, topology_name);
+        });
 }
 /// The same for a RuntimeTopology: the file must hold this topology (names, counts, tree).
 template <class S, class Topology>
 Calibration<S, Topology> loadCalibration(const std::string& path,
                                          const TopologyTraitsOf<Topology>& topology,
                                          std::string_view topology_name = {}) {
-  return detail::valueOrFail(Calibration<S, Topology>(topology),
-                             [&](detail::ParseError& error, Calibration<S, Topology>& c) {
-                               return detail::loadCalibration(error, c, path, topology,
-                                                              topology_name);
-                             });
+  return detail::valueOrFail(Calibration<S, Topology>(topology), [&](detail::ParseError& error,
+                                                                     Calibration<S, Topology>& c) {
+    return detail::loadCalibration(error, c, path, topology, topology_name);
+  });
 }
 
 /// loadCalibration without exceptions, as tryDecodeCalibration (ReaderFailed when the file
@@ -563,7 +567,7 @@ template <class S, class Topology>
 }
 /// The same for a compile-time topology.
 template <class S, class Topology>
-  requires TopologyDescription<Topology>
+requires TopologyDescription<Topology>
 [[nodiscard]] Status tryLoadCalibration(Calibration<S, Topology>& out, const std::string& path,
                                         std::string_view topology_name = {}) noexcept {
   return tryLoadCalibration(out, path, TopologyTraits<Topology>{}, topology_name);

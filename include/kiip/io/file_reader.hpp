@@ -14,8 +14,8 @@
 
 #include "kiip/core/status.hpp"
 #include "kiip/io/c3d.hpp"
-#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/detail/pacer.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/frames.hpp"
 #include "kiip/io/marker_set.hpp"
 #include "kiip/io/reader_concept.hpp"
@@ -48,11 +48,12 @@ class FileReader {
   [[nodiscard]] static Status check(const MarkerTrajectories& trajectories,
                                     const std::vector<int>& columns) noexcept {
     if (!(trajectories.metresPerUnit() > 0.0))
-      return Status::formatted(StatusCode::InvalidInput,
-                               "the file's units '%.*s' are not known to Kiip (expected mm, cm "
-                               "or m)",
-                               static_cast<int>(std::min<std::size_t>(trajectories.units.size(), 40)),
-                               trajectories.units.data());
+      return Status::formatted(
+          StatusCode::InvalidInput,
+          "the file's units '%.*s' are not known to Kiip (expected mm, cm "
+          "or m)",
+          static_cast<int>(std::min<std::size_t>(trajectories.units.size(), 40)),
+          trajectories.units.data());
     if (TopologyTraitsOf<Topology>::isRuntime ? columns.size() > markerCount
                                               : columns.size() != markerCount)
       return Status(StatusCode::InvalidInput, "file reader: the marker mapping has the wrong size");
@@ -116,8 +117,8 @@ class FileReader {
 
  private:
   struct Unchecked {};
-  FileReader(Unchecked, MarkerTrajectories trajectories, std::vector<int> columns,
-             AxisMapping axes, bool paced) noexcept
+  FileReader(Unchecked, MarkerTrajectories trajectories, std::vector<int> columns, AxisMapping axes,
+             bool paced) noexcept
       : trajectories_(std::move(trajectories)),
         columns_(std::move(columns)),
         coordinates_{axes, trajectories_.metresPerUnit()},

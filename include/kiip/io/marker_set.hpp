@@ -168,11 +168,13 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
-      return error.at(name, at, "expected 'limb: label label ...', found " + detail::quoted(content));
+      return error.at(name, at,
+                      "expected 'limb: label label ...', found " + detail::quoted(content));
     const std::string_view head = trim(content.substr(0, colon));
     if (const std::string_view joint = jointLineName(head); !joint.empty()) {
       if (!own_skeleton)
-        return error.at(name, at,
+        return error.at(
+            name, at,
             "a joint line defines the file's own skeleton, but this marker set is read for "
             "a compile-time topology; read it with a RuntimeTopology");
       std::vector<std::string_view> words;
@@ -188,7 +190,8 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
       if (words.size() < 2 || words.size() > 3 || (words.size() == 3 && words[2] != "hinge"))
         return error.at(name, at,
                         "expected 'joint NAME: PARENT_LIMB CHILD_LIMB' (optionally followed by "
-                        "'hinge'), found " + detail::quoted(content));
+                        "'hinge'), found " +
+                            detail::quoted(content));
       for (const JointLine& other : joints)
         if (other.name == joint)
           return error.at(name, at,
@@ -207,17 +210,17 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
       if (l == limb_names.size()) {
         if (l >= capacity)
           return error.at(name, at,
-              "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
-                  ", but this RuntimeTopology holds at most " + std::to_string(capacity) +
-                  " limbs (MaxLimbs)");
+                          "limb '" + std::string(limb_name) + "' is limb " + std::to_string(l + 1) +
+                              ", but this RuntimeTopology holds at most " +
+                              std::to_string(capacity) + " limbs (MaxLimbs)");
         limb_names.emplace_back(limb_name);
       }
     } else {
       const auto limb = topology.findLimb(limb_name);
       if (!limb)
-        return error.at(name, at,
-                        "unknown limb " + detail::quoted(limb_name) + "; known limbs: " +
-                            knownLimbs(topology));
+        return error.at(
+            name, at,
+            "unknown limb " + detail::quoted(limb_name) + "; known limbs: " + knownLimbs(topology));
       l = static_cast<std::size_t>(*limb);
     }
     if (limb_line[l] != 0)
@@ -238,8 +241,9 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
         label = trim(rest.substr(1, close - 1));
         rest.remove_prefix(close + 1);
         if (!rest.empty() && !isBlank(rest.front()))
-          return error.at(name, at, "expected a blank after the quoted label \"" + std::string(label) +
-                          "\", found " + detail::quoted(rest));
+          return error.at(name, at,
+                          "expected a blank after the quoted label \"" + std::string(label) +
+                              "\", found " + detail::quoted(rest));
         if (label.empty()) return error.at(name, at, "an empty label (\"\")");
       } else {
         std::size_t stop = 0;
@@ -247,8 +251,9 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
         label = rest.substr(0, stop);
         rest.remove_prefix(stop);
         if (label.find('"') != std::string_view::npos)
-          return error.at(name, at, "a '\"' inside the label " + detail::quoted(label) +
-                          "; quote the whole label instead");
+          return error.at(name, at,
+                          "a '\"' inside the label " + detail::quoted(label) +
+                              "; quote the whole label instead");
       }
       for (const Seen& s : seen)
         if (s.label == label) {
@@ -264,14 +269,16 @@ bool parseMarkerSet(ParseError& error, MarkerSet<Topology>& set, std::string_vie
     if (own_skeleton) {
       if (labels.size() < 3)
         return error.at(name, at,
-            "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                " label(s); a rigid fit needs at least 3");
+                        "limb '" + std::string(limb_name) + "' has " +
+                            std::to_string(labels.size()) +
+                            " label(s); a rigid fit needs at least 3");
       if (labels.size() > static_cast<std::size_t>(Traits::limbMarkerCapacity))
         return error.at(name, at,
-            "limb '" + std::string(limb_name) + "' has " + std::to_string(labels.size()) +
-                " labels, but this RuntimeTopology holds at most " +
-                std::to_string(Traits::limbMarkerCapacity) +
-                " markers on one limb (MaxLimbMarkers)");
+                        "limb '" + std::string(limb_name) + "' has " +
+                            std::to_string(labels.size()) +
+                            " labels, but this RuntimeTopology holds at most " +
+                            std::to_string(Traits::limbMarkerCapacity) +
+                            " markers on one limb (MaxLimbMarkers)");
       continue;
     }
     const std::size_t expected = static_cast<std::size_t>(topology.limbMarkers[l]);
@@ -343,14 +350,13 @@ bool readMarkerSet(ParseError& error, MarkerSet<Topology>& set, const std::strin
 ///
 /// \param text  the whole file
 /// \param name  used in error messages: "name:line: ..."
-/// Errors (kiip::fail, or tryParseMarkerSet's Status; each naming the line): a line without ':'; an unknown limb (the
-/// message lists the known limbs); a limb listed twice (both lines); a label used twice
-/// (both lines); an unterminated quote or empty label; a limb whose label count differs
-/// from the topology's marker count for it (fewer than 3 is always wrong: a rigid fit needs
-/// 3); and, naming the file, a topology limb that the file does not list. With joint
-/// lines: a malformed joint line, a joint defined twice, a joint line read for a
-/// compile-time topology, and every topology check above, on the line of the limb or joint
-/// at fault.
+/// Errors (kiip::fail, or tryParseMarkerSet's Status; each naming the line): a line without ':'; an
+/// unknown limb (the message lists the known limbs); a limb listed twice (both lines); a label used
+/// twice (both lines); an unterminated quote or empty label; a limb whose label count differs from
+/// the topology's marker count for it (fewer than 3 is always wrong: a rigid fit needs 3); and,
+/// naming the file, a topology limb that the file does not list. With joint lines: a malformed
+/// joint line, a joint defined twice, a joint line read for a compile-time topology, and every
+/// topology check above, on the line of the limb or joint at fault.
 ///
 /// **Example**
 /// \code
@@ -498,8 +504,10 @@ bool mapMarkers(ParseError& error, std::vector<int>& column, const MarkerSet<Top
   }
   if (!missing.empty())
     return error.at(set.source, 0,
-                    std::to_string(missing_count) + " label(s) of the marker set are not in the "
-                    "file: " + missing);
+                    std::to_string(missing_count) +
+                        " label(s) of the marker set are not in the "
+                        "file: " +
+                        missing);
   if (!ambiguous.empty())
     return error.at(set.source, 0, "label(s) match more than one file column: " + ambiguous);
   return true;
@@ -513,18 +521,17 @@ bool mapMarkers(ParseError& error, std::vector<int>& column, const MarkerSet<Top
 /// Matching trims both sides and is exact (case-sensitive). When no file label matches
 /// exactly and `ignore_prefix` is set, a file label also matches after dropping everything
 /// up to its last ':' ("Subject:LASI" matches LASI), as Vicon writes them.
-/// Errors (kiip::fail, or tryMapMarkers' Status): labels of the set that the file lacks (all listed, with their
-/// limbs), and labels that match more than one file column (ambiguous).
+/// Errors (kiip::fail, or tryMapMarkers' Status): labels of the set that the file lacks (all
+/// listed, with their limbs), and labels that match more than one file column (ambiguous).
 /// Set-up code: allocates.
 template <KiipTopology Topology>
 std::vector<int> mapMarkers(const MarkerSet<Topology>& set,
                             const std::vector<std::string>& file_labels,
                             bool ignore_prefix = true) {
-  return detail::valueOrFail(std::vector<int>(),
-                             [&](detail::ParseError& error, std::vector<int>& column) {
-                               return detail::mapMarkers(error, column, set, file_labels,
-                                                         ignore_prefix);
-                             });
+  return detail::valueOrFail(
+      std::vector<int>(), [&](detail::ParseError& error, std::vector<int>& column) {
+        return detail::mapMarkers(error, column, set, file_labels, ignore_prefix);
+      });
 }
 
 /// mapMarkers without exceptions: Ok with the columns in `out`, or InvalidInput with

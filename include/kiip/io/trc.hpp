@@ -138,16 +138,20 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
   if (!have_markers) return error.at(name, values_line - 1, "the header has no NumMarkers");
   if (!have_units) return error.at(name, values_line - 1, "the header has no Units");
   if (!(head.dataRate > 0.0))
-    return error.at(name, values_line, "DataRate must be positive, found " + detail::quoted(cells.empty() ? "" : cells[0]));
+    return error.at(
+        name, values_line,
+        "DataRate must be positive, found " + detail::quoted(cells.empty() ? "" : cells[0]));
   head.units = std::string(units_cell);
   const std::string_view unit = canonicalTrcUnit(units_cell);
   if (unit.empty())
-    return error.at(name, values_line, "unknown Units " + detail::quoted(units_cell) + "; expected mm, cm or m");
+    return error.at(name, values_line,
+                    "unknown Units " + detail::quoted(units_cell) + "; expected mm, cm or m");
   // Each marker needs at least 3 bytes of text per frame ("\t\t\t"); a NumMarkers larger than
   // the whole file is hostile or corrupt and must not size anything.
   if (head.numMarkers < 0 || static_cast<std::uint64_t>(head.numMarkers) > text.size())
-    return error.at(name, values_line, "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
-                    " is impossible for a file of this size");
+    return error.at(name, values_line,
+                    "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
+                        " is impossible for a file of this size");
   const std::size_t markers = static_cast<std::size_t>(head.numMarkers);
 
   if (!needLine("the marker-name line (Frame# Time name ...)")) return false;
@@ -174,7 +178,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
   } else {
     for (std::string_view n : names) {
       if (n.empty())
-        return error.at(name, names_line, "a marker name is empty (names must be one per cell, or "
+        return error.at(name, names_line,
+                        "a marker name is empty (names must be one per cell, or "
                         "each followed by two empty cells)");
       out.labels.emplace_back(n);
     }
@@ -191,7 +196,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     while (first < cells.size() && cells[first].empty()) ++first;
     double probe = 0.0;
     if (first < cells.size() && parseDouble(cells[first], probe))
-      return error.at(name, lines.number(), "expected the coordinate-name line (X1 Y1 Z1 ...), found "
+      return error.at(name, lines.number(),
+                      "expected the coordinate-name line (X1 Y1 Z1 ...), found "
                       "numbers: is the marker-name line missing?");
   }
 
@@ -205,7 +211,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     splitTabs(line, cells);
     while (!cells.empty() && trim(cells.back()).empty()) cells.pop_back();
     if (cells.size() < 2)
-      return error.at(name, at, "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
+      return error.at(name, at,
+                      "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
     std::int64_t frame_number = 0;
     double frame_number_real = 0.0, time = 0.0;
     const std::string_view frame_cell = trim(cells[0]);
@@ -214,7 +221,8 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
       if (!parseDouble(frame_cell, frame_number_real) || !std::isfinite(frame_number_real) ||
           frame_number_real != std::floor(frame_number_real) ||
           std::fabs(frame_number_real) > 9e15)
-        return error.at(name, at, "Frame#: expected an integer, found " + detail::quoted(frame_cell));
+        return error.at(name, at,
+                        "Frame#: expected an integer, found " + detail::quoted(frame_cell));
       frame_number = static_cast<std::int64_t>(frame_number_real);
     }
     if (!parseDouble(trim(cells[1]), time) || !std::isfinite(time))
@@ -245,9 +253,10 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
           continue;
         }
         if (!parseDouble(cell, p[a]))
-          return error.at(name, at, "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
-                          static_cast<char>('X' + a) + "): expected a number, found " +
-                          detail::quoted(cell));
+          return error.at(name, at,
+                          "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
+                              static_cast<char>('X' + a) + "): expected a number, found " +
+                              detail::quoted(cell));
         if (!std::isfinite(p[a])) missing = true;
       }
       if (missing) continue;
@@ -279,9 +288,9 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
 /// \param text  the whole file
 /// \param name  used in error messages: "name:line: what is wrong"
 /// \param header  if not null, receives the header values as declared
-/// Errors: kiip::fail with "name:line: ...", or tryParseTrc's Status (missing header lines, a non-numeric cell,
-/// more coordinates than 3 * NumMarkers, unknown units, a marker-name count that disagrees
-/// with NumMarkers). Allocation is bounded by the size of `text`.
+/// Errors: kiip::fail with "name:line: ...", or tryParseTrc's Status (missing header lines, a
+/// non-numeric cell, more coordinates than 3 * NumMarkers, unknown units, a marker-name count that
+/// disagrees with NumMarkers). Allocation is bounded by the size of `text`.
 ///
 /// **Example**
 /// \code
@@ -303,13 +312,13 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
                                         std::string_view name = "<memory>",
                                         TrcHeader* header = nullptr) noexcept {
   TrcHeader head;
-  const Status status = detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
-    return detail::parseTrc(error, t, text, name, header != nullptr ? &head : nullptr);
-  });
+  const Status status =
+      detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
+        return detail::parseTrc(error, t, text, name, header != nullptr ? &head : nullptr);
+      });
   if (status && header != nullptr) *header = std::move(head);
   return status;
 }
-
 
 namespace detail {
 inline bool readTrc(ParseError& error, MarkerTrajectories& out, const std::string& path,
@@ -331,9 +340,10 @@ inline MarkerTrajectories readTrc(const std::string& path, TrcHeader* header = n
 [[nodiscard]] inline Status tryReadTrc(MarkerTrajectories& out, const std::string& path,
                                        TrcHeader* header = nullptr) noexcept {
   TrcHeader head;
-  const Status status = detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
-    return detail::readTrc(error, t, path, header != nullptr ? &head : nullptr);
-  });
+  const Status status =
+      detail::statusOf(out, [&](detail::ParseError& error, MarkerTrajectories& t) {
+        return detail::readTrc(error, t, path, header != nullptr ? &head : nullptr);
+      });
   if (status && header != nullptr) *header = std::move(head);
   return status;
 }

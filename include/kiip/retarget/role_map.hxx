@@ -42,8 +42,8 @@ inline std::string_view withoutRoleMapComment(std::string_view line) noexcept {
 namespace detail {
 /// applyRoleMap's parse; false at the first error (recorded in `error`, `character`
 /// unchanged).
-inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
-                         std::string_view text, std::string_view source_name) {
+inline bool applyRoleMap(io::detail::ParseError& error, Character& character, std::string_view text,
+                         std::string_view source_name) {
   using io::detail::trim;
   std::vector<SkeletonRole> roles(character.size(), SkeletonRole::None);
   std::vector<std::size_t> joint_line(character.size(), 0);
@@ -59,7 +59,8 @@ inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
     if (content.empty()) continue;
     const std::size_t colon = content.find(':');
     if (colon == std::string_view::npos)
-      return error.at(source_name, at, "expected 'role: bone name', found " + io::detail::quoted(content));
+      return error.at(source_name, at,
+                      "expected 'role: bone name', found " + io::detail::quoted(content));
     const std::string_view role_text = trim(content.substr(0, colon));
     const std::string_view bone = trim(content.substr(colon + 1));
     if (role_text.empty())
@@ -80,25 +81,28 @@ inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
                       "'none' is not a role to map: leave the bone out and it keeps no role");
     const int joint = character.find(bone);
     if (joint < 0)
-      return error.at(source_name, at, "the character has no bone named " + io::detail::quoted(bone));
+      return error.at(source_name, at,
+                      "the character has no bone named " + io::detail::quoted(bone));
     const auto j = static_cast<std::size_t>(joint);
     const auto r = static_cast<std::size_t>(role);
     if (joint_line[j] != 0)
       return error.at(source_name, at,
-          "bone '" + std::string(bone) + "' already has role '" +
-              std::string(roleName(roles[j])) + "' (line " + std::to_string(joint_line[j]) +
-              ")");
+                      "bone '" + std::string(bone) + "' already has role '" +
+                          std::string(roleName(roles[j])) + "' (line " +
+                          std::to_string(joint_line[j]) + ")");
     if (!isChainRole(role) && role_line[r] != 0)
       return error.at(source_name, at,
-          "role '" + std::string(roleName(role)) + "' is already given on line " +
-              std::to_string(role_line[r]) + " (only spine and neck may be given to several bones)");
+                      "role '" + std::string(roleName(role)) + "' is already given on line " +
+                          std::to_string(role_line[r]) +
+                          " (only spine and neck may be given to several bones)");
     if (isChainRole(role) && chain_last[r] >= 0 &&
         !(joint != chain_last[r] && character.isAncestor(chain_last[r], joint)))
       return error.at(source_name, at,
-          "'" + std::string(roleName(role)) + "' bones go from the hips up, each below the one before, but '" +
-              std::string(bone) + "' is not below '" +
-              character.joints[static_cast<std::size_t>(chain_last[r])].name + "' (line " +
-              std::to_string(role_line[r]) + ")");
+                      "'" + std::string(roleName(role)) +
+                          "' bones go from the hips up, each below the one before, but '" +
+                          std::string(bone) + "' is not below '" +
+                          character.joints[static_cast<std::size_t>(chain_last[r])].name +
+                          "' (line " + std::to_string(role_line[r]) + ")");
     roles[j] = role;
     joint_line[j] = at;
     role_line[r] = at;
@@ -111,8 +115,7 @@ inline bool applyRoleMap(io::detail::ParseError& error, Character& character,
 inline bool readRoleMap(io::detail::ParseError& error, Character& character,
                         const std::string& path) {
   std::string text;
-  return io::detail::readTextFile(error, text, path) &&
-         applyRoleMap(error, character, text, path);
+  return io::detail::readTextFile(error, text, path) && applyRoleMap(error, character, text, path);
 }
 }  // namespace detail
 
@@ -135,11 +138,9 @@ inline void readRoleMap(Character& character, const std::string& path) {
 }
 
 inline Status tryReadRoleMap(Character& character, const std::string& path) noexcept {
-  return io::detail::statusOf([&](io::detail::ParseError& error) {
-    return detail::readRoleMap(error, character, path);
-  });
+  return io::detail::statusOf(
+      [&](io::detail::ParseError& error) { return detail::readRoleMap(error, character, path); });
 }
-
 
 inline std::string formatRoleMap(const Character& character) {
   std::string out = "# Kiip role mapping file: 'role: bone name' per line (docs/formats.md)\n";

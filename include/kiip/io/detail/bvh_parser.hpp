@@ -38,8 +38,7 @@ class BvhParser {
       : lex_(text), name_(name), error_(error) {}
 
   [[nodiscard]] bool run(BvhFile& out) {
-    if (!keyword("HIERARCHY") || !keyword("ROOT") || !hierarchy() || !motionHeader() ||
-        !motion())
+    if (!keyword("HIERARCHY") || !keyword("ROOT") || !hierarchy() || !motionHeader() || !motion())
       return false;
     out = std::move(file_);
     return true;
@@ -66,7 +65,8 @@ class BvhParser {
     if (!lex_.next(token_))
       return error_.at(name_, lex_.line(), "unexpected end of file: expected '", kw, '\'');
     if (!equalsIgnoringCase(token_, kw))
-      return error_.at(name_, lex_.tokenLine(), "expected '", kw, "', found ", detail::quoted(token_));
+      return error_.at(name_, lex_.tokenLine(), "expected '", kw, "', found ",
+                       detail::quoted(token_));
     return true;
   }
   /// The next token as a finite number, into `v`.
@@ -140,7 +140,8 @@ class BvhParser {
       if (!o.hasOffset) return error_.at(name_, at, "joint '", joint.name, "' has no OFFSET");
       open_.pop_back();
     } else if (equalsIgnoringCase(token_, "ROOT") || equalsIgnoringCase(token_, "MOTION")) {
-      return error_.at(name_, at, detail::quoted(token_), " inside joint '", joint.name, "': a '}' is missing");
+      return error_.at(name_, at, detail::quoted(token_), " inside joint '", joint.name,
+                       "': a '}' is missing");
     } else {
       return error_.at(name_, at, "expected OFFSET, CHANNELS, JOINT, End Site or '}' in joint '",
                        joint.name, "', found ", detail::quoted(token_));
@@ -153,16 +154,18 @@ class BvhParser {
     if (!expectToken("the channel count")) return false;
     std::uint64_t count = 0;
     if (!parseCount(token_, count))
-      return error_.at(name_, lex_.tokenLine(), "expected the channel count, found ", detail::quoted(token_));
+      return error_.at(name_, lex_.tokenLine(), "expected the channel count, found ",
+                       detail::quoted(token_));
     joint.channels.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(count, 6)));
     for (std::uint64_t c = 0; c < count; ++c) {
       if (!lex_.next(token_))
-        return error_.at(name_, lex_.line(), "unexpected end of file: CHANNELS ", count, " lists only ", c,
-                         " channels");
+        return error_.at(name_, lex_.line(), "unexpected end of file: CHANNELS ", count,
+                         " lists only ", c, " channels");
       BvhChannel channel{};
       if (!bvhChannelFromName(token_, channel))
         return error_.at(name_, lex_.tokenLine(), "CHANNELS ", count, " lists only ", c,
-            " channel names, then ", detail::quoted(token_), " (expected Xposition ... Zrotation)");
+                         " channel names, then ", detail::quoted(token_),
+                         " (expected Xposition ... Zrotation)");
       joint.channels.push_back(channel);
     }
     return true;
@@ -174,7 +177,8 @@ class BvhParser {
     const std::string_view rest = restBeforeBrace(brace);
     if (rest.size() < 4 || !equalsIgnoringCase(rest.substr(0, 4), "Site"))
       return error_.at(name_, at, "expected 'End Site', found 'End ", rest, '\'');
-    if (joint.endSite) return error_.at(name_, at, "a second End Site in joint '", joint.name, '\'');
+    if (joint.endSite)
+      return error_.at(name_, at, "a second End Site in joint '", joint.name, '\'');
     if ((!brace && !keyword("{")) || !keyword("OFFSET")) return false;
     for (int a = 0; a < 3; ++a)
       if (!number("an End Site OFFSET coordinate", joint.endOffset[a])) return false;
@@ -200,9 +204,10 @@ class BvhParser {
           token_[key.size()] == ':') &&
         !equalsIgnoringCase(token_, key)) {
       if (found_prefix.empty())
-        return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found ", detail::quoted(token_));
-      return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found '", found_prefix, token_,
-                       '\'');
+        return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found ",
+                         detail::quoted(token_));
+      return error_.at(name_, lex_.tokenLine(), "expected '", expected, "', found '", found_prefix,
+                       token_, '\'');
     }
     if (!expectToken(what)) return false;
     if (token_ == ":" && !expectToken(what)) return false;
@@ -227,7 +232,8 @@ class BvhParser {
     if (!keyedValue("Frames", "Frames:", {}, "the frame count", value)) return false;
     std::uint64_t frames = 0;
     if (!parseCount(value, frames))
-      return error_.at(name_, lex_.tokenLine(), "expected the frame count, found ", detail::quoted(value));
+      return error_.at(name_, lex_.tokenLine(), "expected the frame count, found ",
+                       detail::quoted(value));
 
     if (!keyword("Frame") || !expectToken("'Time:'") ||
         !keyedValue("Time", "Frame Time:", "Frame ", "the frame time", value))
@@ -238,13 +244,15 @@ class BvhParser {
                        detail::quoted(value));
     const std::size_t time_line = lex_.line();
     if (const std::string_view rest = lex_.restOfLine(); !rest.empty())
-      return error_.at(name_, time_line, "unexpected ", detail::quoted(rest), " after the frame time");
+      return error_.at(name_, time_line, "unexpected ", detail::quoted(rest),
+                       " after the frame time");
 
     const std::size_t channels = file_.channelCount();
     // With no channels, frames would be blank lines that nothing bounds; such a file is
     // degenerate, and a huge count would later make the writer emit gigabytes.
     if (channels == 0 && frames > 0)
-      return error_.at(name_, frames_line_, "'Frames: ", frames, "' but the hierarchy has no channels");
+      return error_.at(name_, frames_line_, "'Frames: ", frames,
+                       "' but the hierarchy has no channels");
     // Every value takes at least two bytes ("0 "), so the rest of the text bounds the frames.
     if (channels > 0 && frames > lex_.remaining() / (2 * channels) + 1)
       return error_.at(name_, frames_line_, "Frames: ", frames, " needs ", frames, " x ", channels,

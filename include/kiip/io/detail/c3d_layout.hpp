@@ -67,20 +67,29 @@ inline bool readC3dLayout(ParseError& error, C3dLayout& out, std::span<const std
   std::vector<std::string>& warnings = info.warnings;
   if (file_size == 0) return error.at(name, 0, "empty file (0 bytes)");
   if (file_size < c3d_block || prefix.size() < c3d_block)
-    return error.at(name, 0, "truncated header: the file has " + std::to_string(file_size) +
-                    " bytes, a C3D header alone has 512");
+    return error.at(name, 0,
+                    "truncated header: the file has " + std::to_string(file_size) +
+                        " bytes, a C3D header alone has 512");
   if (prefix[1] != c3d_key)
-    return error.at(name, 0, "not a C3D file: header byte 2 is " + std::to_string(prefix[1]) + ", expected 80 (0x50)");
+    return error.at(
+        name, 0,
+        "not a C3D file: header byte 2 is " + std::to_string(prefix[1]) + ", expected 80 (0x50)");
   const std::size_t pb = prefix[0];
-  if (pb < 2) return error.at(name, 0, "parameter section pointer (block " + std::to_string(pb) + ") points into the header");
+  if (pb < 2)
+    return error.at(
+        name, 0,
+        "parameter section pointer (block " + std::to_string(pb) + ") points into the header");
   const std::uint64_t param_at = static_cast<std::uint64_t>(pb - 1) * c3d_block;
   if (param_at + 4 > file_size || param_at + 4 > prefix.size())
-    return error.at(name, 0, "parameter section pointer (block " + std::to_string(pb) + ", byte " + std::to_string(param_at) +
-                    ") is past the end of the file (" + std::to_string(file_size) + " bytes)");
+    return error.at(name, 0,
+                    "parameter section pointer (block " + std::to_string(pb) + ", byte " +
+                        std::to_string(param_at) + ") is past the end of the file (" +
+                        std::to_string(file_size) + " bytes)");
   const std::uint8_t proc_byte = prefix[static_cast<std::size_t>(param_at) + 3];
   if (proc_byte < 84 || proc_byte > 86)
-    return error.at(name, 0, "unknown processor type " + std::to_string(proc_byte) + " at byte " +
-                    std::to_string(param_at + 3) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
+    return error.at(name, 0,
+                    "unknown processor type " + std::to_string(proc_byte) + " at byte " +
+                        std::to_string(param_at + 3) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
   const auto proc = static_cast<C3dProcessor>(proc_byte);
   info.processor = c3dProcessorName(proc);
   info.parameterBlock = pb;
@@ -108,7 +117,9 @@ inline bool readC3dLayout(ParseError& error, C3dLayout& out, std::span<const std
 
   const std::uint64_t section_end = c3dPrefixSize(prefix, file_size);
   if (section_end > prefix.size())
-    return error.at(name, 0, "internal: parameter section not read (" + std::to_string(section_end) + " bytes needed)");
+    return error.at(
+        name, 0,
+        "internal: parameter section not read (" + std::to_string(section_end) + " bytes needed)");
   if (!parseParameterSection(in, static_cast<std::size_t>(param_at),
                              static_cast<std::size_t>(section_end), warnings, out.parameters))
     return false;
@@ -168,8 +179,9 @@ inline bool readC3dLayout(ParseError& error, C3dLayout& out, std::span<const std
     const auto* ds = find("POINT", "DATA_START");
     const auto v = ds != nullptr ? ds->count() : std::nullopt;
     if (!v || !usable_block(*v))
-      return error.at(name, 0, "3D data pointer (header block " + std::to_string(h_data_block) +
-                      ") is not in the file and POINT:DATA_START gives no usable block");
+      return error.at(name, 0,
+                      "3D data pointer (header block " + std::to_string(h_data_block) +
+                          ") is not in the file and POINT:DATA_START gives no usable block");
     warn(warnings, "header 3D data pointer " + std::to_string(h_data_block) + " unusable; POINT:DATA_START " +
                        std::to_string(*v) + " is used");
     data_block = *v;
@@ -247,9 +259,12 @@ inline bool readC3dLayout(ParseError& error, C3dLayout& out, std::span<const std
       frames = avail / frame_bytes;
     }
     if (frames > avail / frame_bytes)
-      return error.at(name, 0, "truncated 3D data: " + std::to_string(frames) + " frames of " + std::to_string(frame_bytes) +
-                      " bytes need " + std::to_string(frames * frame_bytes) + " bytes from byte " +
-                      std::to_string(out.data_offset) + ", the file has " + std::to_string(avail));
+      return error.at(name, 0,
+                      "truncated 3D data: " + std::to_string(frames) + " frames of " +
+                          std::to_string(frame_bytes) + " bytes need " +
+                          std::to_string(frames * frame_bytes) + " bytes from byte " +
+                          std::to_string(out.data_offset) + ", the file has " +
+                          std::to_string(avail));
   }
   info.frames = static_cast<std::size_t>(frames);
   info.firstFrame = static_cast<std::int64_t>(first);

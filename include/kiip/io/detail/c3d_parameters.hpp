@@ -194,7 +194,9 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
     if (!in.i16(offset_at, end, what, next)) return false;
     const bool is_group = id < 0;
     if (id == 0)
-      return error.at(file, 0, "parameter record '" + name + "' at byte " + std::to_string(pos) + " has group id 0");
+      return error.at(
+          file, 0,
+          "parameter record '" + name + "' at byte " + std::to_string(pos) + " has group id 0");
 
     // The record's content, bounded by the section; where it naturally ends (after its
     // description) is only used to repair a byte-swapped next offset.
@@ -204,8 +206,9 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       std::int8_t type = 0;
       if (!in.i8(offset_at + 2, end, what, type)) return false;
       if (type != -1 && type != 1 && type != 2 && type != 4)
-        return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) + " has unknown type " +
-                        std::to_string(type));
+        return error.at(file, 0,
+                        "parameter '" + name + "' at byte " + std::to_string(pos) +
+                            " has unknown type " + std::to_string(type));
       p.type = static_cast<C3dType>(type);
       std::uint8_t dims = 0;
       if (!in.u8(offset_at + 3, end, what, dims) || !in.require(offset_at + 4, dims, end, what))
@@ -223,9 +226,10 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
         count = std::min<std::size_t>(count * dim, room + 1);
       }
       if (count > room)
-        return error.at(file, 0, "parameter '" + name + "' at byte " + std::to_string(pos) +
-            " extends past the parameter section (section ends at byte " + std::to_string(end) +
-            ")");
+        return error.at(file, 0,
+                        "parameter '" + name + "' at byte " + std::to_string(pos) +
+                            " extends past the parameter section (section ends at byte " +
+                            std::to_string(end) + ")");
       data_end = data_at + count * element;
       description_at = data_end;
     }
@@ -257,10 +261,11 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
                              " has its next offset in the wrong byte order; repaired");
           record_end = natural_end;
         } else {
-          return error.at(file, 0, "parameter record '" + name + "' at byte " + std::to_string(pos) +
-              " points past the parameter section (next offset " + std::to_string(next) +
-              " at byte " + std::to_string(offset_at) + ", section ends at byte " +
-              std::to_string(end) + ")");
+          return error.at(file, 0,
+                          "parameter record '" + name + "' at byte " + std::to_string(pos) +
+                              " points past the parameter section (next offset " +
+                              std::to_string(next) + " at byte " + std::to_string(offset_at) +
+                              ", section ends at byte " + std::to_string(end) + ")");
         }
       } else {
         record_end = static_cast<std::size_t>(target);
@@ -284,8 +289,9 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       if (group_seen[static_cast<std::size_t>(g.id)]) {
         const auto first = std::find_if(out.groups.begin(), out.groups.end(),
                                         [&](const C3dGroup& x) { return x.id == g.id; });
-        return error.at(file, 0, "duplicate group id " + std::to_string(g.id) + " ('" + first->name + "' and '" + name +
-                        "') at byte " + std::to_string(pos));
+        return error.at(file, 0,
+                        "duplicate group id " + std::to_string(g.id) + " ('" + first->name +
+                            "' and '" + name + "') at byte " + std::to_string(pos));
       }
       group_seen[static_cast<std::size_t>(g.id)] = true;
       g.locked = name_length < 0;
@@ -325,8 +331,10 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
     for (std::size_t j = 0; j < i; ++j) {
       if (C3dParameters::sameName(out.groups[i].name, out.groups[j].name)) {
         if (holds_parameters(out.groups[i].id) && holds_parameters(out.groups[j].id))
-          return error.at(file, 0, "duplicate group '" + out.groups[i].name + "' (ids " + std::to_string(out.groups[j].id) +
-                          " and " + std::to_string(out.groups[i].id) + ")");
+          return error.at(file, 0,
+                          "duplicate group '" + out.groups[i].name + "' (ids " +
+                              std::to_string(out.groups[j].id) + " and " +
+                              std::to_string(out.groups[i].id) + ")");
         warn(warnings, "duplicate group '" + out.groups[i].name + "' (ids " +
                            std::to_string(out.groups[j].id) + " and " + std::to_string(out.groups[i].id) +
                            "); the empty one is ignored");
@@ -354,7 +362,9 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
                         q.floats == p.floats;
       const bool interpreted = C3dParameters::sameName(p.group, "POINT") || C3dParameters::sameName(p.group, "ANALOG") ||
                                C3dParameters::sameName(p.group, "TRIAL");
-      if (!same && interpreted) return error.at(file, 0, "duplicate parameter " + p.group + ":" + p.name + " with different values");
+      if (!same && interpreted)
+        return error.at(file, 0,
+                        "duplicate parameter " + p.group + ":" + p.name + " with different values");
       ++duplicates;
       continue;
     }

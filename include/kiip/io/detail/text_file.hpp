@@ -44,8 +44,9 @@ inline bool readTextFile(ParseError& error, std::string& text, const std::string
 
 /// The same, returning the bytes; errors through kiip::fail.
 inline std::string readTextFile(const std::string& path) {
-  return valueOrFail(std::string(),
-                     [&](ParseError& error, std::string& text) { return readTextFile(error, text, path); });
+  return valueOrFail(std::string(), [&](ParseError& error, std::string& text) {
+    return readTextFile(error, text, path);
+  });
 }
 
 /// Replaces the file at `path` with `text`, byte for byte. A failure to open, write or
