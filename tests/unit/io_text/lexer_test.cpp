@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/io/bvh.hpp>
+#include <kiip/io/detail/parse_error.hpp>
 #include <kiip/io/detail/text_parse.hpp>
 
 #include <string>
@@ -125,18 +126,26 @@ BOOST_AUTO_TEST_CASE(words_split_at_any_blank) {
   BOOST_TEST(t[2].line == 5u);
 }
 
-BOOST_AUTO_TEST_CASE(fail_at_joins_text_and_numbers) {
-  try {
-    kiip::io::detail::failAt("walk.bvh", 12, "joint '", std::string("Hips"), "' has ",
-                             std::size_t{3}, " channels, not ", -1, '!');
-  } catch (const kiip::Error& e) {
-    BOOST_TEST(std::string(e.what()) == "walk.bvh:12: joint 'Hips' has 3 channels, not -1!");
-  }
-  try {
-    kiip::io::detail::failAt("<memory>", 0, "no line");
-  } catch (const kiip::Error& e) {
-    BOOST_TEST(std::string(e.what()) == "<memory>: no line");
-  }
+BOOST_AUTO_TEST_CASE(parse_error_at_joins_text_and_numbers) {
+  kiip::io::detail::ParseError error;
+  BOOST_TEST(!error.failed());
+  BOOST_TEST(error.status().isOk());
+  BOOST_TEST(!error.at("walk.bvh", 12, "joint '", std::string("Hips"), "' has ", std::size_t{3},
+                       " channels, not ", -1, '!'));
+  BOOST_TEST(error.failed());
+  BOOST_TEST(error.message() == "walk.bvh:12: joint 'Hips' has 3 channels, not -1!");
+  BOOST_TEST(std::string(error.status().reason()) == error.message());
+  BOOST_TEST((error.status().code() == kiip::StatusCode::InvalidInput));
+  BOOST_TEST(!error.at("<memory>", 0, "no line"));
+  BOOST_TEST(error.message() == "<memory>: no line");
+  BOOST_TEST(!error.io("cannot open '", std::string("x.bvh"), "' for reading"));
+  BOOST_TEST(error.message() == "cannot open 'x.bvh' for reading");
+  BOOST_TEST((error.status().code() == kiip::StatusCode::ReaderFailed));
+  // A message longer than a Status holds: the Status keeps its start, the message all of it.
+  BOOST_TEST(!error.at("walk.bvh", 3, std::string(300, 'x')));
+  BOOST_TEST(error.message().size() == 312u);
+  BOOST_TEST(error.status().reason().size() == kiip::Status::kCapacity - 1);
+  BOOST_TEST(error.message().starts_with(error.status().reason()));
 }
 
 BOOST_AUTO_TEST_CASE(bvh_reading_allocates_per_joint_not_per_keyword_or_frame) {
