@@ -17,9 +17,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     file = kiip::io::parseBvh(text, "fuzz.bvh");
   } catch (const kiip::Error& e) {
-    // The noexcept form refuses the same input, with the start of the same message.
+    // The noexcept form refuses the same input, with the start of the same message (up to
+    // a NUL byte a hostile name may hold: what() ends there, the Status keeps the rest).
     const std::string_view message = e.what(), reason = status.reason();
-    if (status || reason.empty() || message.substr(0, reason.size()) != reason) std::abort();
+    const std::string_view shown = reason.substr(0, reason.find('\0'));
+    if (status || reason.empty() || message.substr(0, shown.size()) != shown) std::abort();
     return 0;
   }
   if (!status || tried.values != file.values || tried.joints.size() != file.joints.size())
