@@ -228,13 +228,13 @@ bool decodeCalibration(ParseError& error, Calibration<S, Topology>& c, std::stri
   auto number = [&](std::string_view token, S& value) {
     double v = 0.0;
     if (!parseCalibrationNumber(token, v))
-      return error.at(name, at, "expected a finite number, found ", quoted(token));
+      return error.at(name, at, "expected a finite number, found ", detail::quoted(token));
     value = static_cast<S>(v);
     return true;
   };
   auto expect = [&](std::size_t index, std::string_view word) {
     if (tokens[index] != word)
-      return error.at(name, at, "expected '", word, "', found ", quoted(tokens[index]));
+      return error.at(name, at, "expected '", word, "', found ", detail::quoted(tokens[index]));
     return true;
   };
   auto vec = [&](std::size_t index, Vec3<S>& v) {

@@ -103,12 +103,12 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
     const std::string_view value = k < cells.size() ? cells[k] : std::string_view();
     auto number = [&](double& v) {
       if (!parseDouble(value, v) || !std::isfinite(v))
-        return error.at(name, values_line, key, ": expected a number, found ", quoted(value));
+        return error.at(name, values_line, key, ": expected a number, found ", detail::quoted(value));
       return true;
     };
     auto integer = [&](std::int64_t& v) {
       if (!parseInteger(value, v))
-        return error.at(name, values_line, key, ": expected an integer, found ", quoted(value));
+        return error.at(name, values_line, key, ": expected an integer, found ", detail::quoted(value));
       return true;
     };
     bool read = true;

@@ -198,7 +198,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
     if (id == 0)
       return error.at(
           file, 0,
-          "parameter record " + quoted(name) + " at byte " + std::to_string(pos) + " has group id 0");
+          "parameter record " + detail::quoted(name) + " at byte " + std::to_string(pos) + " has group id 0");
 
     // The record's content, bounded by the section; where it naturally ends (after its
     // description) is only used to repair a byte-swapped next offset.
@@ -209,7 +209,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       if (!in.i8(offset_at + 2, end, what, type)) return false;
       if (type != -1 && type != 1 && type != 2 && type != 4)
         return error.at(file, 0,
-                        "parameter " + quoted(name) + " at byte " + std::to_string(pos) +
+                        "parameter " + detail::quoted(name) + " at byte " + std::to_string(pos) +
                             " has unknown type " + std::to_string(type));
       p.type = static_cast<C3dType>(type);
       std::uint8_t dims = 0;
@@ -229,7 +229,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       }
       if (count > room)
         return error.at(file, 0,
-                        "parameter " + quoted(name) + " at byte " + std::to_string(pos) +
+                        "parameter " + detail::quoted(name) + " at byte " + std::to_string(pos) +
                             " extends past the parameter section (section ends at byte " +
                             std::to_string(end) + ")");
       data_end = data_at + count * element;
@@ -264,7 +264,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
           record_end = natural_end;
         } else {
           return error.at(file, 0,
-                          "parameter record " + quoted(name) + " at byte " + std::to_string(pos) +
+                          "parameter record " + detail::quoted(name) + " at byte " + std::to_string(pos) +
                               " points past the parameter section (next offset " +
                               std::to_string(next) + " at byte " + std::to_string(offset_at) +
                               ", section ends at byte " + std::to_string(end) + ")");
@@ -292,8 +292,8 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
         const auto first = std::find_if(out.groups.begin(), out.groups.end(),
                                         [&](const C3dGroup& x) { return x.id == g.id; });
         return error.at(file, 0,
-                        "duplicate group id " + std::to_string(g.id) + " (" + quoted(first->name) +
-                            " and " + quoted(name) + ") at byte " + std::to_string(pos));
+                        "duplicate group id " + std::to_string(g.id) + " (" + detail::quoted(first->name) +
+                            " and " + detail::quoted(name) + ") at byte " + std::to_string(pos));
       }
       group_seen[static_cast<std::size_t>(g.id)] = true;
       g.locked = name_length < 0;
@@ -334,7 +334,7 @@ inline bool parseParameterSection(const C3dBytes& in, std::size_t begin, std::si
       if (C3dParameters::sameName(out.groups[i].name, out.groups[j].name)) {
         if (holds_parameters(out.groups[i].id) && holds_parameters(out.groups[j].id))
           return error.at(file, 0,
-                          "duplicate group " + quoted(out.groups[i].name) + " (ids " +
+                          "duplicate group " + detail::quoted(out.groups[i].name) + " (ids " +
                               std::to_string(out.groups[j].id) + " and " +
                               std::to_string(out.groups[i].id) + ")");
         warn(warnings, "duplicate group '" + out.groups[i].name + "' (ids " +
