@@ -2,24 +2,28 @@
 // C3D files in and out: the reader turns any of the three processor formats (Intel, DEC,
 // MIPS), float or scaled-int points, into MarkerTrajectories in the file's own units and
 // axes; a streaming reader does the same frame by frame in constant memory; the writer
-// produces Intel float files. Hostile input fails with kiip::Error, never a crash.
+// produces Intel float files. Hostile input fails with kiip::Error (or, from tryParseC3d
+// and tryReadC3d, an error Status, also without exceptions), never a crash.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/io/detail/c3d_bytes.hpp"
 #include "kiip/io/detail/c3d_frame.hpp"
 #include "kiip/io/detail/c3d_info.hpp"
 #include "kiip/io/detail/c3d_parameters.hpp"
+#include "kiip/io/detail/parse_error.hpp"
 #include "kiip/io/trajectories.hpp"
 
 namespace kiip::io {
@@ -48,6 +52,13 @@ struct C3dFile {
 inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOptions& options = {},
                  std::string_view name = "<memory>");
 
+/// parseC3d without exceptions: Ok with the file in `out`, or InvalidInput with parseC3d's
+/// message (cut to Status::kCapacity - 1 characters) and `out` unchanged. The same with
+/// -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryParseC3d(C3dFile& out, std::span<const std::uint8_t> bytes,
+                                        const C3dReadOptions& options = {},
+                                        std::string_view name = "<memory>") noexcept;
+
 /// \brief Reads and parses a C3D file; errors as parseC3d, prefixed with the path.
 ///
 /// **Example**
@@ -57,12 +68,25 @@ inline C3dFile parseC3d(std::span<const std::uint8_t> bytes, const C3dReadOption
 /// \endcode
 inline C3dFile readC3d(const std::string& path, const C3dReadOptions& options = {});
 
+/// readC3d without exceptions, as tryParseC3d (ReaderFailed when the file cannot be
+/// opened or read).
+[[nodiscard]] inline Status tryReadC3d(C3dFile& out, const std::string& path,
+                                       const C3dReadOptions& options = {}) noexcept;
+
 /// Reads a file frame by frame in constant memory: the header and parameter section are
 /// parsed on construction (same rules and errors as readC3d), then each next() reads one
 /// frame. Class invariant: frameIndex() <= info().frames.
 class C3dStreamReader {
  public:
+  /// Opens `path`; errors (kiip::fail) as readC3d's.
   explicit C3dStreamReader(const std::string& path, const C3dReadOptions& options = {});
+
+  /// The constructor without exceptions: Ok with the reader in `out`, or readC3d's Status
+  /// (ReaderFailed when the file cannot be opened or read, else InvalidInput) with `out`
+  /// unchanged. The same with -fno-exceptions. The frame reads below still report a file
+  /// cut short through kiip::fail.
+  [[nodiscard]] static Status tryOpen(std::optional<C3dStreamReader>& out, const std::string& path,
+                                      const C3dReadOptions& options = {}) noexcept;
 
   [[nodiscard]] const C3dInfo& info() const noexcept { return info_; }
   [[nodiscard]] const C3dParameters& parameters() const noexcept { return parameters_; }
@@ -100,6 +124,10 @@ class C3dStreamReader {
   struct FileCloser {
     void operator()(std::FILE* f) const noexcept { std::fclose(f); }
   };
+  struct Unopened {};
+  explicit C3dStreamReader(Unopened) noexcept {}
+  /// The constructor's work; false at the first error, recorded in `error`.
+  bool open(detail::ParseError& error, const std::string& path, const C3dReadOptions& options);
   /// The bytes of frame frame_, reading the next block when the buffer is used up.
   const std::uint8_t* frameBytes();
 
