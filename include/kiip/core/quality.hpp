@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Quality flags of the original design: per marker (good / bad / unknown) and per solved
-// limb or joint (calculated / not calculated / impossible).
+// limb or joint (calculated / not calculated / impossible), and what the per-frame marker
+// consistency check found on a limb's labels (solve/marker_consistency.hpp).
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,20 @@ enum class MarkerQuality : std::uint8_t { Good, Bad, Unknown };
 /// - Impossible: the data were present but inconsistent (degenerate, rejected as a flip).
 enum class Quality : std::uint8_t { Calculated, NotCalculated, Impossible };
 
+/// What the per-frame marker consistency check did with a limb's labels this frame; a joint
+/// carries the more severe of its two limbs'. Beside Quality, not part of it: a limb whose
+/// marker was left out is still Calculated, from its other markers.
+/// - Consistent: every visible marker agrees with the limb's rigid template.
+/// - MarkerLeftOut: one marker disagreed (a jump, or another limb's marker under its label)
+///   and the limb was solved without it.
+/// - SwapUndone: two of the limb's labels were exchanged; the solve exchanged them back.
+/// - Rejected: the markers disagree and no single repair explains it; the limb is
+///   Impossible and its joints come from their other limbs.
+enum class LabelCheck : std::uint8_t { Consistent, MarkerLeftOut, SwapUndone, Rejected };
+
+/// The more severe of two checks (Rejected > SwapUndone > MarkerLeftOut > Consistent).
+constexpr LabelCheck worse(LabelCheck a, LabelCheck b) noexcept { return a < b ? b : a; }
+
 constexpr std::string_view toString(MarkerQuality q) noexcept {
   switch (q) {
     case MarkerQuality::Good: return "good";
@@ -32,6 +47,16 @@ constexpr std::string_view toString(Quality q) noexcept {
     case Quality::Calculated: return "calculated";
     case Quality::NotCalculated: return "not calculated";
     case Quality::Impossible: return "impossible";
+  }
+  return "?";
+}
+
+constexpr std::string_view toString(LabelCheck c) noexcept {
+  switch (c) {
+    case LabelCheck::Consistent: return "consistent";
+    case LabelCheck::MarkerLeftOut: return "marker left out";
+    case LabelCheck::SwapUndone: return "swap undone";
+    case LabelCheck::Rejected: return "rejected";
   }
   return "?";
 }

@@ -2,7 +2,8 @@
 // The per-frame actor solve (docs/mathematics.md, "The per-frame solve"): rigid limb transforms,
 // one joint estimate per adjacent limb weighted by its expected error, then a root-outwards walk
 // that keeps every bone at its calibrated length. A limb with too few markers is fitted with the
-// joints its neighbours place. Declarations; the bodies are in solver.hxx.
+// joints its neighbours place; one whose labels disagree with its template is repaired or
+// rejected first (marker_consistency.hpp). Declarations; the bodies are in solver.hxx.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 #include "kiip/core/status.hpp"
 #include "kiip/fit/fit_limbs.hpp"
 #include "kiip/fit/limb_points.hpp"
+#include "kiip/solve/marker_consistency.hpp"
 #include "kiip/solve/pose.hpp"
 
 namespace kiip {
@@ -37,6 +39,15 @@ struct SolveOptions {
   double maxJointVarianceRatio = 16.0;
   /// Keep each bone at its calibrated length, walking from the root (docs/mathematics.md, step 5).
   bool keepBoneLengths = true;
+  /// The per-frame marker consistency check (docs/accuracy.md, "Label errors"): a limb with
+  /// a visible marker farther than labelResidualFactor × its calibrated typical residual
+  /// (and labelResidualFloorMm) from its fitted template position is repaired, by undoing a
+  /// swap of two labels or leaving one marker out, or rejected; ActorPose::limbLabels and
+  /// jointLabels say which. Off: only a fit whose RMS exceeds the outlier limit above is
+  /// retried without each marker in turn, the solve before the check.
+  bool checkLabels = true;
+  double labelResidualFactor = 5.0;
+  double labelResidualFloorMm = 3.0;
 
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
@@ -49,6 +60,11 @@ struct SolveOptions {
       return {StatusCode::InvalidInput, "SolveOptions: maxRescueVarianceRatio must be positive"};
     if (!(maxJointVarianceRatio > 0.0))
       return {StatusCode::InvalidInput, "SolveOptions: maxJointVarianceRatio must be positive"};
+    if (!(labelResidualFactor > 0.0) || !std::isfinite(labelResidualFactor))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: labelResidualFactor must be positive and finite"};
+    if (!(labelResidualFloorMm >= 0.0) || !std::isfinite(labelResidualFloorMm))
+      return {StatusCode::InvalidInput, "SolveOptions: labelResidualFloorMm must be >= 0 and finite"};
     return Status::ok();
   }
 };
@@ -102,6 +118,7 @@ class ActorSolver {
   References references_{};
   SolveOptions options_;
   std::array<S, limbCount> outlierThreshold_{};
+  std::array<LabelLimits<S>, limbCount> labelLimits_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible
   std::array<S, jointCount> childWeight_{};
   /// estimateWeight's least-squares model against the rotation method's own error, with

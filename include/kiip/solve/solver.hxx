@@ -17,10 +17,15 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     : calibration_(calibration), options_(options) {
   detail::checkRotationMethod<Rotation, S, limbPointCapacity<Topology>>();
   const Traits& topology = calibration_.topology;
-  for (std::size_t l = 0; l < topology.limbCount; ++l)
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
     outlierThreshold_[l] =
         std::max(static_cast<S>(options_.outlierFactor) * calibration_.typicalResidual[l],
                  static_cast<S>(options_.outlierFloorMm * 1e-3));
+    labelLimits_[l].rms = outlierThreshold_[l];
+    labelLimits_[l].marker =
+        std::max(static_cast<S>(options_.labelResidualFactor) * calibration_.typicalResidual[l],
+                 static_cast<S>(options_.labelResidualFloorMm * 1e-3));
+  }
   auto all_visible = [&](std::size_t limb) {
     Points points;
     points.size = topology.limbMarkers[limb];
@@ -126,6 +131,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     joint.position.setConstant(nan);
     joint.quality = Quality::NotCalculated;
   }
+  pose.limbLabels.fill(LabelRepair{});
+  pose.jointLabels.fill(LabelCheck::Consistent);
   std::array<bool, limbCount> usable{};
   std::array<Quality, limbCount> limb_quality{};
   std::array<RigidFit<S>, limbCount> fits;
@@ -149,11 +156,26 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
   // A method that fits many limbs at once (SvdRotation) overlaps their iterations.
   fitLimbs<Rotation>(points, references_, fits);
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
-    usable[l] = acceptFit(l, points[l], fits[l]);
+    if (options_.checkLabels) {
+      const LabelRepair repair = checkLimbLabels<Rotation>(points[l], fits[l], labelLimits_[l]);
+      pose.limbLabels[l] = repair;
+      usable[l] = repair.check != LabelCheck::Rejected && fits[l].ok();
+      // A rejected limb's markers are not trusted for anything this frame, the joint-aided
+      // rescue fits below included: its joints come from their other limbs.
+      if (repair.check == LabelCheck::Rejected)
+        for (int i = 0; i < points[l].size; ++i) points[l].visible[static_cast<std::size_t>(i)] = false;
+    } else {
+      usable[l] = acceptFit(l, points[l], fits[l]);
+    }
     limb_quality[l] = usable[l]                                     ? Quality::Calculated
+                      : pose.limbLabels[l].check == LabelCheck::Rejected ? Quality::Impossible
                       : fits[l].quality == FitQuality::TooFewPoints ? Quality::NotCalculated
                                                                     : Quality::Impossible;
   }
+  for (std::size_t j = 0; j < topology.jointCount; ++j)
+    pose.jointLabels[j] =
+        worse(pose.limbLabels[static_cast<std::size_t>(topology.jointParent[j])].check,
+              pose.limbLabels[static_cast<std::size_t>(topology.jointChild[j])].check);
 
   auto joint_in_limb = [&](std::size_t joint, std::size_t limb) -> const Vec3<S>& {
     return topology.jointParent[joint] == static_cast<int>(limb) ? calibration_.jointInParent[joint]

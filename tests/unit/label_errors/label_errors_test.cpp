@@ -1,0 +1,369 @@
+// SPDX-License-Identifier: MIT
+// The per-frame marker consistency check against injected label errors (issue 12): swaps in
+// a limb, swaps across limbs, ghosts and 5 cm jumps, each in a known frame of the synthetic
+// actor, over seeds, heights and both rotation policies, with the false alarms on clean data.
+#include <boost/test/unit_test.hpp>
+
+#include <kiip/calibration/calibrate.hpp>
+#include <kiip/rotation/rotation.hpp>
+#include <kiip/solve/solver.hpp>
+#include <kiip/synth/actor.hpp>
+#include <kiip/synth/label_errors.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "allocation_counter.hpp"
+
+namespace {
+
+using kiip::FullBody;
+using kiip::LabelCheck;
+using kiip::Quality;
+using kiip::synth::LabelError;
+using kiip::synth::LabelErrorKind;
+using Body = kiip::TopologyTraits<FullBody>;
+using Frame = kiip::MarkerFrame<double, 62>;
+using Pose = kiip::ActorPose<double, FullBody>;
+
+struct KindTally {
+  long cases = 0;
+  long detected = 0;  ///< every limb the error spoils is flagged in its frame
+  long repaired = 0;  ///< and each was repaired exactly (the right marker out, the right pair back)
+  long rejected = 0;  ///< limbs rejected (3-marker limbs, where no marker can be left out)
+  double maxShiftMm = 0.0;  ///< largest move of a joint against the clean solve of the frame
+  double maxErrorMm = 0.0;  ///< largest joint error against the ground truth in these frames
+  long jointsLost = 0;      ///< joints calculated clean but not with the error
+  double maxShiftOffMm = 0.0;  ///< the same move with the check off (the solve before it)
+  std::vector<std::string> missed;
+};
+
+struct Tally {
+  std::array<KindTally, kiip::synth::labelErrorKinds> kinds{};
+  long limbFrames = 0, flaggedLimbFrames = 0, frames = 0, flaggedFrames = 0;
+  double cleanSumMm = 0.0, cleanOffSumMm = 0.0;
+  long cleanJointFrames = 0, cleanOffJointFrames = 0;
+  double cleanMaxMm = 0.0, cleanOffMaxMm = 0.0;
+
+  [[nodiscard]] double falseAlarmRate() const {
+    return static_cast<double>(flaggedLimbFrames) / static_cast<double>(std::max(limbFrames, 1L));
+  }
+};
+
+struct Conditions {
+  std::vector<std::uint64_t> seeds{1, 2, 3};
+  std::vector<double> heights{1.5, 1.75, 2.0};
+  double noiseMm = 1.0;
+  double performanceSeconds = 20.0;
+  kiip::synth::LabelErrorOptions errors{.spacing = 4};
+};
+
+std::size_t limbOf(std::size_t marker) {
+  return static_cast<std::size_t>(Body::markerLimb[marker]);
+}
+int slotOf(std::size_t marker) {
+  return static_cast<int>(marker) - Body::markerOffset[limbOf(marker)];
+}
+
+/// Whether every limb `e` spoils is flagged in `pose`, and whether each repair is exact.
+void score(const LabelError& e, const Pose& pose, bool& detected, bool& repaired, long& rejected) {
+  detected = repaired = true;
+  std::array<std::size_t, 2> limbs{limbOf(e.marker), limbOf(e.spoiled(e.spoiledCount() - 1))};
+  const int distinct = limbs[0] == limbs[1] ? 1 : 2;
+  for (int i = 0; i < distinct; ++i) {
+    const kiip::LabelRepair& r = pose.limbLabels[limbs[static_cast<std::size_t>(i)]];
+    if (r.check == LabelCheck::Consistent) detected = false;
+    if (r.check == LabelCheck::Rejected) ++rejected;
+    const bool right =
+        e.kind == LabelErrorKind::SwapInLimb
+            ? r.check == LabelCheck::SwapUndone &&
+                  std::min(r.first, r.second) == std::min(slotOf(e.marker), slotOf(e.other)) &&
+                  std::max(r.first, r.second) == std::max(slotOf(e.marker), slotOf(e.other))
+            : r.check == LabelCheck::MarkerLeftOut &&
+                  r.first == slotOf(i == 0 ? e.marker : e.other);
+    if (!right) repaired = false;
+  }
+}
+
+template <class Rotation>
+Tally measure(const Conditions& c) {
+  Tally t;
+  for (const double height : c.heights) {
+    for (const std::uint64_t seed : c.seeds) {
+      const kiip::synth::Actor actor(
+          {.seed = seed, .height = height, .performanceSeconds = c.performanceSeconds,
+           .noiseMm = c.noiseMm});
+      Frame base;
+      actor.frame(actor.basePoseFrame(), base);
+      const auto gym = kiip::synth::gymFrames<double>(actor);
+      kiip::Calibration<double, FullBody> calibration;
+      kiip::CalibrationReport<FullBody> report;
+      const auto status = kiip::calibrate<Rotation>(base, std::span<const Frame>(gym),
+                                                    calibration, report);
+      BOOST_TEST_REQUIRE(status.isOk(), status.reason());
+      const kiip::ActorSolver<double, FullBody, Rotation> on(calibration);
+      const kiip::ActorSolver<double, FullBody, Rotation> off(calibration,
+                                                              {.checkLabels = false});
+      auto options = c.errors;
+      options.seed = seed * 7919 + static_cast<std::uint64_t>(height * 100);
+      const kiip::synth::LabelErrors errors(actor, options);
+      Frame clean, spoiled;
+      Pose clean_on, clean_off, pose_on, pose_off;
+      for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
+        actor.frame(k, clean);
+        const auto truth = actor.template truth<double>(k);
+        (void)on.solve(clean, clean_on);
+        (void)off.solve(clean, clean_off);
+        ++t.frames;
+        t.limbFrames += 17;
+        t.flaggedLimbFrames += clean_on.flaggedLimbs();
+        t.flaggedFrames += clean_on.flaggedLimbs() > 0 ? 1 : 0;
+        for (std::size_t j = 0; j < 16; ++j) {
+          if (clean_on.joints[j].quality == Quality::Calculated) {
+            const double mm = (clean_on.joints[j].position - truth.joints[j]).norm() * 1e3;
+            t.cleanSumMm += mm;
+            t.cleanMaxMm = std::max(t.cleanMaxMm, mm);
+            ++t.cleanJointFrames;
+          }
+          if (clean_off.joints[j].quality == Quality::Calculated) {
+            const double mm = (clean_off.joints[j].position - truth.joints[j]).norm() * 1e3;
+            t.cleanOffSumMm += mm;
+            t.cleanOffMaxMm = std::max(t.cleanOffMaxMm, mm);
+            ++t.cleanOffJointFrames;
+          }
+        }
+        const LabelError* e = errors.at(k);
+        if (e == nullptr) continue;
+        spoiled = clean;
+        errors.apply(k, spoiled);
+        (void)on.solve(spoiled, pose_on);
+        (void)off.solve(spoiled, pose_off);
+        KindTally& kt = t.kinds[static_cast<std::size_t>(e->kind)];
+        ++kt.cases;
+        bool detected = false, repaired = false;
+        score(*e, pose_on, detected, repaired, kt.rejected);
+        kt.detected += detected ? 1 : 0;
+        kt.repaired += repaired ? 1 : 0;
+        double shift = 0.0;
+        for (std::size_t j = 0; j < 16; ++j) {
+          const bool was = clean_on.joints[j].quality == Quality::Calculated;
+          const bool is = pose_on.joints[j].quality == Quality::Calculated;
+          if (was && !is) ++kt.jointsLost;
+          if (is) {
+            kt.maxErrorMm = std::max(
+                kt.maxErrorMm, (pose_on.joints[j].position - truth.joints[j]).norm() * 1e3);
+            if (was)
+              shift = std::max(
+                  shift, (pose_on.joints[j].position - clean_on.joints[j].position).norm() * 1e3);
+          }
+          if (clean_off.joints[j].quality == Quality::Calculated &&
+              pose_off.joints[j].quality == Quality::Calculated)
+            kt.maxShiftOffMm = std::max(
+                kt.maxShiftOffMm,
+                (pose_off.joints[j].position - clean_off.joints[j].position).norm() * 1e3);
+        }
+        kt.maxShiftMm = std::max(kt.maxShiftMm, shift);
+        if ((!detected || shift > 5.0) && kt.missed.size() < 8) {
+          std::ostringstream out;
+          out << (detected ? "shift " : "missed ") << kiip::synth::Actor::markerLabel(e->marker);
+          if (e->other != e->marker) out << " / " << kiip::synth::Actor::markerLabel(e->other);
+          out << " " << e->displacementMm << " mm (seed " << seed << ", " << height
+              << " m, frame " << k << ", joint shift " << shift << " mm)";
+          kt.missed.push_back(out.str());
+        }
+      }
+    }
+  }
+  return t;
+}
+
+template <class Rotation>
+const char* policyName() {
+  return std::is_same_v<Rotation, kiip::SvdRotation> ? "SVD" : "triangle";
+}
+
+template <class Rotation>
+void report(const Tally& t, const Conditions& c) {
+  BOOST_TEST_MESSAGE(policyName<Rotation>()
+                     << ", " << c.noiseMm << " mm noise, seeds " << c.seeds.size()
+                     << " x heights " << c.heights.size() << ", " << t.frames
+                     << " performance frames; false alarms on clean frames: "
+                     << t.flaggedLimbFrames << " of " << t.limbFrames << " limb-frames ("
+                     << 100.0 * t.falseAlarmRate() << " %), " << t.flaggedFrames << " of "
+                     << t.frames << " frames; clean mean / max joint error "
+                     << t.cleanSumMm / static_cast<double>(t.cleanJointFrames) << " / "
+                     << t.cleanMaxMm << " mm (check off "
+                     << t.cleanOffSumMm / static_cast<double>(t.cleanOffJointFrames) << " / "
+                     << t.cleanOffMaxMm << " mm)");
+  for (std::size_t k = 0; k < t.kinds.size(); ++k) {
+    const KindTally& kt = t.kinds[k];
+    BOOST_TEST_MESSAGE("  " << toString(static_cast<LabelErrorKind>(k)) << ": " << kt.cases
+                            << " cases, detected " << kt.detected << " ("
+                            << 100.0 * static_cast<double>(kt.detected) /
+                                   static_cast<double>(std::max(kt.cases, 1L))
+                            << " %), repaired exactly " << kt.repaired << ", limbs rejected "
+                            << kt.rejected << "; largest joint shift " << kt.maxShiftMm
+                            << " mm (check off " << kt.maxShiftOffMm
+                            << " mm), largest joint error " << kt.maxErrorMm
+                            << " mm, joints lost " << kt.jointsLost);
+    for (const auto& m : kt.missed) BOOST_TEST_MESSAGE("    " << m);
+  }
+}
+
+template <class Rotation>
+void requireDetectedAndHarmless(const Conditions& c) {
+  const Tally t = measure<Rotation>(c);
+  report<Rotation>(t, c);
+  for (std::size_t k = 0; k < t.kinds.size(); ++k) {
+    const KindTally& kt = t.kinds[k];
+    const auto kind = toString(static_cast<LabelErrorKind>(k));
+    BOOST_TEST_REQUIRE(kt.cases >= 100, kind);
+    BOOST_TEST(static_cast<double>(kt.detected) >= 0.99 * static_cast<double>(kt.cases),
+               kind << ": " << kt.detected << " of " << kt.cases << " detected");
+    BOOST_TEST(kt.maxShiftMm <= 5.0, kind << ": a joint moved " << kt.maxShiftMm << " mm");
+  }
+  // Few false alarms, and the check costs the clean solve no accuracy.
+  BOOST_TEST(t.falseAlarmRate() <= 1e-3, "false alarms " << t.falseAlarmRate());
+  BOOST_TEST(t.cleanSumMm / static_cast<double>(t.cleanJointFrames) <=
+             1.002 * t.cleanOffSumMm / static_cast<double>(t.cleanOffJointFrames));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_injector_spoils_exactly_the_labels_it_reports) {
+  const kiip::synth::Actor actor({.seed = 2, .performanceSeconds = 4, .noiseMm = 1.0});
+  const kiip::synth::LabelErrors errors(actor, {.seed = 5, .spacing = 3});
+  BOOST_TEST(errors.errors().size() >= 150u);
+  std::array<long, kiip::synth::labelErrorKinds> per_kind{};
+  Frame clean, spoiled;
+  for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
+    actor.frame(k, clean);
+    spoiled = clean;
+    errors.apply(k, spoiled);
+    const LabelError* e = errors.at(k);
+    for (std::size_t m = 0; m < 62; ++m) {
+      const bool named = e != nullptr && (m == e->marker || (e->spoiledCount() == 2 && m == e->other));
+      const double moved_mm = (spoiled.markers[m].position - clean.markers[m].position).norm() * 1e3;
+      if (!named) {
+        BOOST_TEST((spoiled.markers[m].position == clean.markers[m].position));
+        continue;
+      }
+      BOOST_TEST(moved_mm >= 20.0 - 1e-9);
+      BOOST_TEST(std::abs(moved_mm - e->displacementMm) < 1e-9);
+    }
+    if (e == nullptr) continue;
+    ++per_kind[static_cast<std::size_t>(e->kind)];
+    BOOST_TEST(actor.segment(k) == kiip::synth::Segment::Performance);
+    switch (e->kind) {
+      case LabelErrorKind::SwapInLimb: BOOST_TEST(limbOf(e->marker) == limbOf(e->other)); break;
+      case LabelErrorKind::SwapAcrossLimbs:
+      case LabelErrorKind::Ghost: BOOST_TEST(limbOf(e->marker) != limbOf(e->other)); break;
+      case LabelErrorKind::Jump: BOOST_TEST(std::abs(e->jump.norm() - 0.05) < 1e-12); break;
+    }
+    if (e->kind == LabelErrorKind::Ghost)
+      BOOST_TEST((spoiled.markers[e->marker].position == clean.markers[e->other].position));
+  }
+  for (const long n : per_kind) BOOST_TEST(n >= 35);
+}
+
+BOOST_AUTO_TEST_CASE(noise_free_errors_are_repaired_exactly_and_nothing_else_is_flagged) {
+  Conditions c;
+  c.seeds = {4};
+  c.noiseMm = 0.0;
+  c.performanceSeconds = 10.0;
+  for (const Tally& t : {measure<kiip::SvdRotation>(c), measure<kiip::TriangleRotation>(c)}) {
+    BOOST_TEST(t.flaggedLimbFrames == 0);
+    for (const KindTally& kt : t.kinds) {
+      BOOST_TEST(kt.detected == kt.cases);
+      BOOST_TEST(kt.maxErrorMm <= 1e-6);  // a rejected limb's joints come from the other side
+    }
+    // Every swap in a limb is undone, the right pair exchanged back.
+    BOOST_TEST(t.kinds[0].repaired == t.kinds[0].cases);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(one_millimetre_noise_svd) {
+  requireDetectedAndHarmless<kiip::SvdRotation>(Conditions{});
+}
+
+BOOST_AUTO_TEST_CASE(one_millimetre_noise_triangle) {
+  requireDetectedAndHarmless<kiip::TriangleRotation>(Conditions{});
+}
+
+// Other seeds than the rows above, half a millimetre of noise: the limits are relative to
+// each limb's calibrated residual, not tuned to one noise level.
+BOOST_AUTO_TEST_CASE(half_a_millimetre_noise_other_seeds) {
+  Conditions c;
+  c.seeds = {5, 6};
+  c.noiseMm = 0.5;
+  c.performanceSeconds = 15.0;
+  requireDetectedAndHarmless<kiip::SvdRotation>(c);
+  requireDetectedAndHarmless<kiip::TriangleRotation>(c);
+}
+
+// How small an error the check sees: jumps of decreasing size (printed; asserted where the
+// 50 mm requirement's margin is).
+BOOST_AUTO_TEST_CASE(detection_by_jump_size) {
+  for (const double mm : {10.0, 15.0, 20.0, 30.0}) {
+    Conditions c;
+    c.seeds = {1, 2};
+    c.heights = {1.75};
+    c.errors.jumpMm = mm;
+    const Tally t = measure<kiip::SvdRotation>(c);
+    const KindTally& jump = t.kinds[static_cast<std::size_t>(LabelErrorKind::Jump)];
+    const double rate = static_cast<double>(jump.detected) / static_cast<double>(jump.cases);
+    BOOST_TEST_MESSAGE("SVD, 1 mm noise, jumps of " << mm << " mm: detected " << jump.detected
+                                                    << " of " << jump.cases << " (" << 100.0 * rate
+                                                    << " %), largest joint shift "
+                                                    << jump.maxShiftMm << " mm (check off "
+                                                    << jump.maxShiftOffMm << " mm)");
+    if (mm >= 30.0) BOOST_TEST(rate >= 0.99);
+    BOOST_TEST(jump.maxShiftMm <= 5.0);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_check_never_allocates) {
+  const kiip::synth::Actor actor({.seed = 3, .gymSeconds = 6, .performanceSeconds = 3,
+                                  .noiseMm = 1.0});
+  Frame base;
+  actor.frame(actor.basePoseFrame(), base);
+  const auto gym = kiip::synth::gymFrames<double>(actor);
+  kiip::Calibration<double, FullBody> calibration;
+  kiip::CalibrationReport<FullBody> report;
+  BOOST_TEST_REQUIRE(
+      kiip::calibrate<kiip::SvdRotation>(base, std::span<const Frame>(gym), calibration, report)
+          .isOk());
+  const kiip::ActorSolver<double, FullBody, kiip::SvdRotation> svd(calibration);
+  const kiip::ActorSolver<double, FullBody, kiip::TriangleRotation> triangle(calibration);
+  const kiip::ActorSolver<float, FullBody, kiip::SvdRotation> svd_float(calibration.cast<float>());
+  const kiip::synth::LabelErrors errors(actor, {.spacing = 1});
+  std::vector<Frame> frames;
+  std::vector<kiip::MarkerFrame<float, 62>> float_frames;
+  for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
+    frames.emplace_back();
+    actor.frame(k, frames.back());
+    errors.apply(k, frames.back());
+    float_frames.emplace_back();
+    actor.frame(k, float_frames.back());
+    errors.apply(k, float_frames.back());
+  }
+  Pose pose;
+  kiip::ActorPose<float, FullBody> float_pose;
+  long flagged = 0;
+  const kiip::test::AllocationCounter allocations;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    (void)svd.solve(frames[i], pose);
+    flagged += pose.flaggedLimbs();
+    (void)triangle.solve(frames[i], pose);
+    (void)svd_float.solve(float_frames[i], float_pose);
+  }
+  BOOST_TEST(allocations.count() == 0);
+  BOOST_TEST(flagged >= static_cast<long>(frames.size()) * 99 / 100);  // the check did run
+}
