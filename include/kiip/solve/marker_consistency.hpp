@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -74,8 +75,8 @@ bool fitCandidate(const LimbPoints<S, N>& points, const LabelLimits<S>& limits,
 
 /// Checks limb `points` against `fit`, its fit with every visible marker. Consistent: both
 /// untouched. Otherwise it tries undoing each exchange of two visible labels and, with four
-/// or more visible markers, leaving each one out; the consistent candidate with the smallest
-/// residual per degree of freedom is applied to `points` (the two observations exchanged
+/// or more visible markers, leaving each one out; the consistent candidate (a swap undone
+/// before a marker left out, then the smallest residual per degree of freedom) is applied to `points` (the two observations exchanged
 /// back, or the marker made not visible) and its fit stored in `fit`. With none, Rejected:
 /// `points` and `fit` are untouched and the caller must not use the fit.
 /// A fit that failed for lack of points is Consistent (nothing to check); a degenerate one
@@ -95,9 +96,14 @@ LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
   S best_score = S(0);
   RigidFit<S> candidate;
   S score = S(0);
+  // Undoing a swap keeps every marker, so it wins over leaving one out whenever it is
+  // consistent: where three of a limb's markers are symmetric (two on opposite sides of the
+  // bone, one between them), swapping the pair and leaving the fourth out is consistent too,
+  // with the limb turned half a revolution.
   auto consider = [&](LabelCheck check, int first, int second) {
     if (!detail::fitCandidate<Rotation>(points, limits, candidate, score)) return;
-    if (best.check != LabelCheck::Rejected && !(score < best_score)) return;
+    if (best.check == LabelCheck::SwapUndone && check == LabelCheck::MarkerLeftOut) return;
+    if (best.check == check && !(score < best_score)) return;
     best = {check, first, second};
     best_fit = candidate;
     best_score = score;
@@ -129,6 +135,30 @@ LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
     points.visible[static_cast<std::size_t>(best.first)] = false;
   if (best.check != LabelCheck::Rejected) fit = best_fit;
   return best;
+}
+
+/// The second half of the check, for what a limb's own markers cannot show (three markers
+/// whose swapped or moved triangle is congruent to the template: a jump that turns one marker
+/// about the line through the other two): where a joint's two estimates, one per limb,
+/// disagree, the limb to blame is the one whose joints disagree most, as a share of its
+/// joints checked, then in number, then the one with fewer visible markers. `checked` and
+/// `disagreeing` count per limb; `blamed` is set for each limb blamed (never cleared).
+template <class Traits, std::size_t L, std::size_t J>
+void blameDisagreeingLimbs(const Traits& topology, const std::array<bool, J>& disagrees,
+                           const std::array<int, L>& checked, const std::array<int, L>& disagreeing,
+                           const std::array<int, L>& visible, std::array<bool, L>& blamed) noexcept {
+  for (std::size_t j = 0; j < topology.jointCount; ++j) {
+    if (!disagrees[j]) continue;
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+    // Shares compared without division: disagreeing[p] / checked[p] vs disagreeing[c] / checked[c].
+    const int share = disagreeing[p] * checked[c] - disagreeing[c] * checked[p];
+    const int count = disagreeing[p] - disagreeing[c];
+    const int fewer = visible[c] - visible[p];
+    const int order = share != 0 ? share : count != 0 ? count : fewer;
+    if (order >= 0) blamed[p] = true;
+    if (order <= 0) blamed[c] = true;
+  }
 }
 
 }  // namespace kiip

@@ -48,6 +48,12 @@ struct SolveOptions {
   bool checkLabels = true;
   double labelResidualFactor = 5.0;
   double labelResidualFloorMm = 3.0;
+  /// Then, where a joint's estimates from its two limbs lie farther apart than
+  /// jointAgreementFactor × the expected SD of their difference (from each limb's typical
+  /// residual and the estimates' weights), and jointAgreementFloorMm, the limb whose joints
+  /// disagree most is rejected.
+  double jointAgreementFactor = 4.0;
+  double jointAgreementFloorMm = 6.0;
 
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
@@ -65,6 +71,12 @@ struct SolveOptions {
               "SolveOptions: labelResidualFactor must be positive and finite"};
     if (!(labelResidualFloorMm >= 0.0) || !std::isfinite(labelResidualFloorMm))
       return {StatusCode::InvalidInput, "SolveOptions: labelResidualFloorMm must be >= 0 and finite"};
+    if (!(jointAgreementFactor > 0.0) || !std::isfinite(jointAgreementFactor))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: jointAgreementFactor must be positive and finite"};
+    if (!(jointAgreementFloorMm >= 0.0) || !std::isfinite(jointAgreementFloorMm))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: jointAgreementFloorMm must be >= 0 and finite"};
     return Status::ok();
   }
 };
@@ -119,6 +131,9 @@ class ActorSolver {
   SolveOptions options_;
   std::array<S, limbCount> outlierThreshold_{};
   std::array<LabelLimits<S>, limbCount> labelLimits_{};
+  /// Each limb's marker noise variance per coordinate, from its typical residual: a rigid
+  /// fit of n markers leaves 3n - 6 of their 3n noise dimensions in the residual.
+  std::array<S, limbCount> markerVariance_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible
   std::array<S, jointCount> childWeight_{};
   /// estimateWeight's least-squares model against the rotation method's own error, with

@@ -25,6 +25,9 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     labelLimits_[l].marker =
         std::max(static_cast<S>(options_.labelResidualFactor) * calibration_.typicalResidual[l],
                  static_cast<S>(options_.labelResidualFloorMm * 1e-3));
+    const int n = topology.limbMarkers[l];
+    markerVariance_[l] = calibration_.typicalResidual[l] * calibration_.typicalResidual[l] *
+                         static_cast<S>(n) / static_cast<S>(std::max(3 * n - 6, 1));
   }
   auto all_visible = [&](std::size_t limb) {
     Points points;
@@ -171,6 +174,44 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
                       : pose.limbLabels[l].check == LabelCheck::Rejected ? Quality::Impossible
                       : fits[l].quality == FitQuality::TooFewPoints ? Quality::NotCalculated
                                                                     : Quality::Impossible;
+  }
+  if (options_.checkLabels) {
+    // The joints' two estimates against each other (marker_consistency.hpp).
+    std::array<bool, jointCount> disagrees{};
+    std::array<int, limbCount> checked{}, disagreeing{}, visible{};
+    std::array<bool, limbCount> blamed{};
+    bool any = false;
+    const S factor2 = static_cast<S>(options_.jointAgreementFactor * options_.jointAgreementFactor);
+    const S floor2 = static_cast<S>(options_.jointAgreementFloorMm * options_.jointAgreementFloorMm * 1e-6);
+    for (std::size_t j = 0; j < topology.jointCount; ++j) {
+      const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+      const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+      if (!calibration_.jointCalibrated[j] || !usable[p] || !usable[c]) continue;
+      const Vec3<S> difference =
+          fits[p].rotation * calibration_.jointInParent[j] + fits[p].translation -
+          fits[c].rotation * calibration_.jointInChild[j] - fits[c].translation;
+      const S variance = markerVariance_[p] / weightFor(j, p, points[p]) +
+                         markerVariance_[c] / weightFor(j, c, points[c]);
+      ++checked[p];
+      ++checked[c];
+      if (difference.squaredNorm() > std::max(factor2 * variance, floor2)) {
+        disagrees[j] = true;
+        ++disagreeing[p];
+        ++disagreeing[c];
+        any = true;
+      }
+    }
+    if (any) {
+      for (std::size_t l = 0; l < topology.limbCount; ++l) visible[l] = points[l].visibleCount();
+      blameDisagreeingLimbs(topology, disagrees, checked, disagreeing, visible, blamed);
+      for (std::size_t l = 0; l < topology.limbCount; ++l) {
+        if (!blamed[l]) continue;
+        usable[l] = false;
+        limb_quality[l] = Quality::Impossible;
+        pose.limbLabels[l] = {LabelCheck::Rejected, -1, -1};
+        for (int i = 0; i < points[l].size; ++i) points[l].visible[static_cast<std::size_t>(i)] = false;
+      }
+    }
   }
   for (std::size_t j = 0; j < topology.jointCount; ++j)
     pose.jointLabels[j] =

@@ -175,7 +175,12 @@ Tally measure(const Conditions& c) {
           out << (detected ? "shift " : "missed ") << kiip::synth::Actor::markerLabel(e->marker);
           if (e->other != e->marker) out << " / " << kiip::synth::Actor::markerLabel(e->other);
           out << " " << e->displacementMm << " mm (seed " << seed << ", " << height
-              << " m, frame " << k << ", joint shift " << shift << " mm)";
+              << " m, frame " << k << ", joint shift " << shift << " mm; flagged:";
+          for (std::size_t l = 0; l < 17; ++l)
+            if (pose_on.limbLabels[l].check != LabelCheck::Consistent)
+              out << " " << Body::limbName(l) << " " << toString(pose_on.limbLabels[l].check)
+                  << " " << pose_on.limbLabels[l].first << "," << pose_on.limbLabels[l].second;
+          out << ")";
           kt.missed.push_back(out.str());
         }
       }
@@ -260,7 +265,7 @@ BOOST_AUTO_TEST_CASE(the_injector_spoils_exactly_the_labels_it_reports) {
     }
     if (e == nullptr) continue;
     ++per_kind[static_cast<std::size_t>(e->kind)];
-    BOOST_TEST(actor.segment(k) == kiip::synth::Segment::Performance);
+    BOOST_TEST((actor.segment(k) == kiip::synth::Segment::Performance));
     switch (e->kind) {
       case LabelErrorKind::SwapInLimb: BOOST_TEST(limbOf(e->marker) == limbOf(e->other)); break;
       case LabelErrorKind::SwapAcrossLimbs:
