@@ -5,7 +5,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -27,7 +26,8 @@ struct LabelLimits {
 struct LabelRepair {
   LabelCheck check = LabelCheck::Consistent;
   int first = -1;   ///< MarkerLeftOut: the slot left out; SwapUndone: the first slot exchanged
-  int second = -1;  ///< SwapUndone: the other slot
+  int second = -1;  ///< SwapUndone: the other slot, or -1 for a swap across limbs
+  int otherLimb = -1;  ///< a swap across limbs: the other limb (its slot is in its own repair)
 };
 
 namespace detail {
@@ -63,7 +63,8 @@ Residuals<S> residualsOf(const LimbPoints<S, N>& points, const RigidFit<S>& fit)
 template <class Rotation, class S, int N>
 bool fitCandidate(const LimbPoints<S, N>& points, const LabelLimits<S>& limits,
                   RigidFit<S>& fit, S& score) noexcept {
-  if (!Rotation::fit(points, fit) || !(fit.rms <= limits.rms)) return false;
+  if (points.visibleCount() < 3 || !Rotation::fit(points, fit) || !(fit.rms <= limits.rms))
+    return false;
   const Residuals<S> r = residualsOf(points, fit);
   if (!(r.largest <= limits.marker)) return false;
   const int dof = 3 * points.visibleCount() - 6;
@@ -73,41 +74,39 @@ bool fitCandidate(const LimbPoints<S, N>& points, const LabelLimits<S>& limits,
 
 }  // namespace detail
 
-/// Checks limb `points` against `fit`, its fit with every visible marker. Consistent: both
-/// untouched. Otherwise it tries undoing each exchange of two visible labels and, with four
-/// or more visible markers, leaving each one out; the consistent candidate (a swap undone
-/// before a marker left out, then the smallest residual per degree of freedom) is applied to `points` (the two observations exchanged
-/// back, or the marker made not visible) and its fit stored in `fit`. With none, Rejected:
-/// `points` and `fit` are untouched and the caller must not use the fit.
-/// A fit that failed for lack of points is Consistent (nothing to check); a degenerate one
-/// is repaired like an inconsistent one (a ghost can make a cluster collinear).
-/// Cost: one pass over the residuals when consistent; otherwise at most n(n-1)/2 + n extra
-/// fits (10 for a four-marker limb). noexcept, no allocation.
-template <class Rotation, class S, int N>
-LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
-                            const LabelLimits<S>& limits) noexcept {
-  if (fit.quality == FitQuality::TooFewPoints) return {};
-  if (fit.ok() && fit.rms <= limits.rms &&
-      detail::residualsOf(points, fit).largest <= limits.marker)
-    return {};
-
-  LabelRepair best{LabelCheck::Rejected, -1, -1};
+/// Tries the repairs of limb `points` whose markers disagree: as observed, undoing each
+/// exchange of two visible labels and, with four or more visible markers, leaving each one
+/// out. A candidate must be consistent with `limits` and pass `accept(points, fit)` (the
+/// joint cross-check uses it; pass one that returns true otherwise). The best one (as
+/// observed, then a swap undone, then a marker left out, each by the smallest residual per
+/// degree of freedom) is applied to `points` and its fit stored in `fit`; with none,
+/// Rejected, and `points` and `fit` are untouched. Undoing a swap keeps every marker, so it
+/// wins over leaving one out: where three of a limb's markers are symmetric (two on opposite
+/// sides of the bone, one between them), swapping the pair and leaving the fourth out is
+/// consistent too, with the limb turned half a revolution.
+/// Cost: at most 1 + n(n-1)/2 + n fits (11 for a four-marker limb). noexcept, no allocation.
+template <class Rotation, class S, int N, class Accept>
+LabelRepair repairLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
+                             const LabelLimits<S>& limits, Accept&& accept) noexcept {
+  LabelRepair best{LabelCheck::Rejected, -1, -1, -1};
   RigidFit<S> best_fit;
   S best_score = S(0);
   RigidFit<S> candidate;
   S score = S(0);
-  // Undoing a swap keeps every marker, so it wins over leaving one out whenever it is
-  // consistent: where three of a limb's markers are symmetric (two on opposite sides of the
-  // bone, one between them), swapping the pair and leaving the fourth out is consistent too,
-  // with the limb turned half a revolution.
+  auto rank = [](LabelCheck c) {
+    return c == LabelCheck::Consistent ? 0 : c == LabelCheck::SwapUndone ? 1 : 2;
+  };
   auto consider = [&](LabelCheck check, int first, int second) {
+    if (best.check != LabelCheck::Rejected && rank(check) > rank(best.check)) return;
     if (!detail::fitCandidate<Rotation>(points, limits, candidate, score)) return;
-    if (best.check == LabelCheck::SwapUndone && check == LabelCheck::MarkerLeftOut) return;
     if (best.check == check && !(score < best_score)) return;
-    best = {check, first, second};
+    if (!accept(static_cast<const LimbPoints<S, N>&>(points), static_cast<const RigidFit<S>&>(candidate)))
+      return;
+    best = {check, first, second, -1};
     best_fit = candidate;
     best_score = score;
   };
+  consider(LabelCheck::Consistent, -1, -1);
   for (int i = 0; i < points.size; ++i) {
     const auto a = static_cast<std::size_t>(i);
     if (!points.visible[a]) continue;
@@ -137,28 +136,61 @@ LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
   return best;
 }
 
-/// The second half of the check, for what a limb's own markers cannot show (three markers
-/// whose swapped or moved triangle is congruent to the template: a jump that turns one marker
-/// about the line through the other two): where a joint's two estimates, one per limb,
-/// disagree, the limb to blame is the one whose joints disagree most, as a share of its
-/// joints checked, then in number, then the one with fewer visible markers. `checked` and
-/// `disagreeing` count per limb; `blamed` is set for each limb blamed (never cleared).
-template <class Traits, std::size_t L, std::size_t J>
-void blameDisagreeingLimbs(const Traits& topology, const std::array<bool, J>& disagrees,
-                           const std::array<int, L>& checked, const std::array<int, L>& disagreeing,
-                           const std::array<int, L>& visible, std::array<bool, L>& blamed) noexcept {
-  for (std::size_t j = 0; j < topology.jointCount; ++j) {
-    if (!disagrees[j]) continue;
-    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
-    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
-    // Shares compared without division: disagreeing[p] / checked[p] vs disagreeing[c] / checked[c].
-    const int share = disagreeing[p] * checked[c] - disagreeing[c] * checked[p];
-    const int count = disagreeing[p] - disagreeing[c];
-    const int fewer = visible[c] - visible[p];
-    const int order = share != 0 ? share : count != 0 ? count : fewer;
-    if (order >= 0) blamed[p] = true;
-    if (order <= 0) blamed[c] = true;
-  }
+/// Checks limb `points` against `fit`, its fit with every visible marker: Consistent, both
+/// untouched, when every visible marker lies within `limits`; otherwise repairLimbLabels.
+/// A fit that failed for lack of points is Consistent (nothing to check); a degenerate one
+/// is repaired like an inconsistent one (a ghost can make a cluster collinear).
+/// Cost: one pass over the residuals when consistent. noexcept, no allocation.
+template <class Rotation, class S, int N>
+LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
+                            const LabelLimits<S>& limits) noexcept {
+  if (fit.quality == FitQuality::TooFewPoints) return {};
+  if (fit.ok() && fit.rms <= limits.rms &&
+      detail::residualsOf(points, fit).largest <= limits.marker)
+    return {};
+  return repairLimbLabels<Rotation>(points, fit, limits,
+                                    [](const LimbPoints<S, N>&, const RigidFit<S>&) { return true; });
+}
+
+/// A swap across two limbs undone: limb `a`'s marker `slot_a`, which its check left out,
+/// exchanged with limb `b`'s marker `slot_b` (left out of `b` too, or `b` rejected), as
+/// observed in `observed_a` and `observed_b`, the limbs' points as gathered. Applied to `a`
+/// and `b` (points and fits) only when both limbs are then consistent with every marker.
+template <class Rotation, class S, int N>
+bool undoSwapAcrossLimbs(const LimbPoints<S, N>& observed_a, int slot_a,
+                         const LimbPoints<S, N>& observed_b, int slot_b,
+                         const LabelLimits<S>& limits_a, const LabelLimits<S>& limits_b,
+                         LimbPoints<S, N>& a, RigidFit<S>& fit_a, LimbPoints<S, N>& b,
+                         RigidFit<S>& fit_b) noexcept {
+  const auto sa = static_cast<std::size_t>(slot_a), sb = static_cast<std::size_t>(slot_b);
+  if (!observed_a.visible[sa] || !observed_b.visible[sb]) return false;
+  LimbPoints<S, N> trial_a = observed_a, trial_b = observed_b;
+  std::swap(trial_a.observed[sa], trial_b.observed[sb]);
+  RigidFit<S> candidate_a, candidate_b;
+  S score = S(0);
+  if (!detail::fitCandidate<Rotation>(trial_a, limits_a, candidate_a, score) ||
+      !detail::fitCandidate<Rotation>(trial_b, limits_b, candidate_b, score))
+    return false;
+  a = trial_a;
+  b = trial_b;
+  fit_a = candidate_a;
+  fit_b = candidate_b;
+  return true;
+}
+
+/// Which limb of a joint whose two estimates disagree to blame when neither limb's markers
+/// can be repaired to agree (three markers whose moved triangle is congruent to the template:
+/// a jump that turns one marker about the line through the other two): the one whose joints
+/// disagree most, as a share of its joints checked, then in number, then the one with fewer
+/// visible markers. Per limb: joints `checked`, of them `disagreeing`, markers `visible`.
+/// \return > 0 the parent, < 0 the child, 0 both.
+inline int blameOrder(int checked_parent, int disagreeing_parent, int visible_parent,
+                      int checked_child, int disagreeing_child, int visible_child) noexcept {
+  // Shares compared without division.
+  const int share = disagreeing_parent * checked_child - disagreeing_child * checked_parent;
+  if (share != 0) return share;
+  if (disagreeing_parent != disagreeing_child) return disagreeing_parent - disagreeing_child;
+  return visible_child - visible_parent;
 }
 
 }  // namespace kiip

@@ -119,6 +119,11 @@ class ActorSolver {
   /// Whether limb `limb`'s fit can be used; a fit far above the limb's typical residual is
   /// retried without each marker in turn (a jumped or swapped marker).
   bool acceptFit(std::size_t limb, Points& points, RigidFit<S>& fit) const noexcept;
+  /// The marker consistency check (marker_consistency.hpp) on the fitted limbs: repairs
+  /// `points` and `fits`, sets `usable` and the pose's label flags.
+  void checkLabels(const Frame& frame, std::array<Points, limbCount>& points,
+                   std::array<RigidFit<S>, limbCount>& fits, std::array<bool, limbCount>& usable,
+                   Pose& pose) const noexcept;
   /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
   S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 

@@ -125,6 +125,168 @@ S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t joint, std::size_t l
 }
 
 template <class S, class Topology, class Rotation>
+void ActorSolver<S, Topology, Rotation>::checkLabels(const Frame& frame,
+                                                     std::array<Points, limbCount>& points,
+                                                     std::array<RigidFit<S>, limbCount>& fits,
+                                                     std::array<bool, limbCount>& usable,
+                                                     Pose& pose) const noexcept {
+  const Traits& topology = calibration_.topology;
+  auto gather = [&](std::size_t l, Points& out) {
+    gatherLimbPoints<Topology, S>(topology, l, frame, calibration_.markerTemplate, out);
+  };
+  // 1. Each limb against its own template.
+  int left_out = 0, flagged = 0;
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    pose.limbLabels[l] = checkLimbLabels<Rotation>(points[l], fits[l], labelLimits_[l]);
+    left_out += pose.limbLabels[l].check == LabelCheck::MarkerLeftOut ? 1 : 0;
+    flagged += pose.limbLabels[l].check != LabelCheck::Consistent ? 1 : 0;
+  }
+  // 2. A swap across two limbs: a marker left out of one, and one left out of (or the
+  // rejection of) another, exchanged back when both limbs are then whole and consistent.
+  if (left_out >= 1 && flagged >= 2) {
+    Points observed_a, observed_b;
+    for (std::size_t a = 0; a < topology.limbCount; ++a) {
+      if (pose.limbLabels[a].check != LabelCheck::MarkerLeftOut) continue;
+      gather(a, observed_a);
+      for (std::size_t b = 0; b < topology.limbCount; ++b) {
+        const LabelCheck other = pose.limbLabels[b].check;
+        if (b == a || (other != LabelCheck::MarkerLeftOut && other != LabelCheck::Rejected)) continue;
+        gather(b, observed_b);
+        bool undone = false;
+        for (int slot = 0; slot < observed_b.size && !undone; ++slot) {
+          if (other == LabelCheck::MarkerLeftOut && slot != pose.limbLabels[b].first) continue;
+          undone = undoSwapAcrossLimbs<Rotation>(observed_a, pose.limbLabels[a].first, observed_b,
+                                                 slot, labelLimits_[a], labelLimits_[b], points[a],
+                                                 fits[a], points[b], fits[b]);
+          if (undone) {
+            pose.limbLabels[a] = {LabelCheck::SwapUndone, pose.limbLabels[a].first, -1,
+                                  static_cast<int>(b)};
+            pose.limbLabels[b] = {LabelCheck::SwapUndone, slot, -1, static_cast<int>(a)};
+          }
+        }
+        if (undone) break;
+      }
+    }
+  }
+  // A rejected limb's markers are not trusted for anything this frame, the joint-aided
+  // rescue fits of the solve included: its joints come from their other limbs.
+  auto reject = [&](std::size_t l) {
+    usable[l] = false;
+    pose.limbLabels[l] = {LabelCheck::Rejected, -1, -1, -1};
+    for (int i = 0; i < points[l].size; ++i) points[l].visible[static_cast<std::size_t>(i)] = false;
+  };
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    usable[l] = fits[l].ok();
+    if (pose.limbLabels[l].check == LabelCheck::Rejected) reject(l);
+  }
+
+  // 3. Each joint's two estimates against each other: what a limb's own markers cannot show
+  // (a three-marker limb whose swapped or moved triangle is congruent to its template).
+  const S factor2 = static_cast<S>(options_.jointAgreementFactor * options_.jointAgreementFactor);
+  const S floor2 =
+      static_cast<S>(options_.jointAgreementFloorMm * options_.jointAgreementFloorMm * 1e-6);
+  auto disagree = [&](std::size_t j, const RigidFit<S>& parent_fit, const Points& parent_points,
+                      const RigidFit<S>& child_fit, const Points& child_points) {
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+    const Vec3<S> difference = parent_fit.rotation * calibration_.jointInParent[j] +
+                               parent_fit.translation - child_fit.rotation * calibration_.jointInChild[j] -
+                               child_fit.translation;
+    const S variance = markerVariance_[p] / weightFor(j, p, parent_points) +
+                       markerVariance_[c] / weightFor(j, c, child_points);
+    return difference.squaredNorm() > std::max(factor2 * variance, floor2);
+  };
+  std::array<bool, jointCount> disagrees{};
+  std::array<int, limbCount> checked{}, disagreeing{}, visible{};
+  bool any = false;
+  for (std::size_t j = 0; j < topology.jointCount; ++j) {
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+    if (!calibration_.jointCalibrated[j] || !usable[p] || !usable[c]) continue;
+    ++checked[p];
+    ++checked[c];
+    if (disagree(j, fits[p], points[p], fits[c], points[c])) {
+      disagrees[j] = true;
+      ++disagreeing[p];
+      ++disagreeing[c];
+      any = true;
+    }
+  }
+  if (!any) return;
+  // The limbs of the disagreeing joints are repaired again from their markers as observed,
+  // each candidate now also agreeing with every joint the limb shares with a usable limb (a
+  // pelvis of four mirror-symmetric markers with one pair swapped is consistent with either
+  // pair swapped back; only one agrees with the hips). The limb whose repair agrees is the
+  // one that was wrong; where neither's does, blameOrder picks the one rejected.
+  std::array<bool, limbCount> involved{};
+  for (std::size_t j = 0; j < topology.jointCount; ++j) {
+    if (!disagrees[j]) continue;
+    involved[static_cast<std::size_t>(topology.jointParent[j])] = true;
+    involved[static_cast<std::size_t>(topology.jointChild[j])] = true;
+  }
+  std::array<Points, limbCount> second_points;
+  std::array<RigidFit<S>, limbCount> second_fits;
+  std::array<LabelRepair, limbCount> second{};
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    visible[l] = points[l].visibleCount();
+    if (!involved[l]) continue;
+    gather(l, second_points[l]);
+    auto agrees = [&](const Points& trial_points, const RigidFit<S>& trial_fit) {
+      // A marker is left out only when it disagrees with where the others put it: a limb
+      // must not drop a good marker to agree with a neighbour that is itself wrong.
+      for (int i = 0; i < trial_points.size; ++i) {
+        const auto slot = static_cast<std::size_t>(i);
+        const auto m = static_cast<std::size_t>(topology.markerOffset[l] + i);
+        if (trial_points.visible[slot] || !frame.markers[m].visible()) continue;
+        const S predicted = (trial_fit.rotation * trial_points.reference[slot] +
+                             trial_fit.translation - trial_points.observed[slot])
+                                .norm();
+        if (!(predicted > labelLimits_[l].marker)) return false;
+      }
+      for (std::size_t j = 0; j < topology.jointCount; ++j) {
+        const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+        const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+        if (!calibration_.jointCalibrated[j] || (p != l && c != l)) continue;
+        if (!usable[p == l ? c : p]) continue;
+        const bool off = p == l ? disagree(j, trial_fit, trial_points, fits[c], points[c])
+                                : disagree(j, fits[p], points[p], trial_fit, trial_points);
+        if (off) return false;
+      }
+      return true;
+    };
+    second[l] = repairLimbLabels<Rotation>(second_points[l], second_fits[l], labelLimits_[l], agrees);
+  }
+  std::array<bool, limbCount> repair{}, rejected{};
+  for (std::size_t j = 0; j < topology.jointCount; ++j) {
+    if (!disagrees[j]) continue;
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+    const bool parent_agrees = second[p].check != LabelCheck::Rejected;
+    const bool child_agrees = second[c].check != LabelCheck::Rejected;
+    if (parent_agrees != child_agrees) {
+      repair[parent_agrees ? p : c] = true;
+      continue;
+    }
+    const int order = blameOrder(checked[p], disagreeing[p], visible[p], checked[c],
+                                 disagreeing[c], visible[c]);
+    auto& blamed = parent_agrees ? repair : rejected;
+    if (order >= 0) blamed[p] = true;
+    if (order <= 0) blamed[c] = true;
+  }
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    if (repair[l]) {
+      points[l] = second_points[l];
+      fits[l] = second_fits[l];
+      // Consistent as observed: its own check passed it too (or a wrong repair of it did
+      // not); a repair says what it changed.
+      if (second[l].check != LabelCheck::Consistent) pose.limbLabels[l] = second[l];
+    } else if (rejected[l]) {
+      reject(l);
+    }
+  }
+}
+
+template <class S, class Topology, class Rotation>
 Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
                                                  Pose& pose) const noexcept {
   constexpr S nan = std::numeric_limits<S>::quiet_NaN();
@@ -158,61 +320,17 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     gatherLimbPoints<Topology, S>(topology, l, frame, calibration_.markerTemplate, points[l]);
   // A method that fits many limbs at once (SvdRotation) overlaps their iterations.
   fitLimbs<Rotation>(points, references_, fits);
-  for (std::size_t l = 0; l < topology.limbCount; ++l) {
-    if (options_.checkLabels) {
-      const LabelRepair repair = checkLimbLabels<Rotation>(points[l], fits[l], labelLimits_[l]);
-      pose.limbLabels[l] = repair;
-      usable[l] = repair.check != LabelCheck::Rejected && fits[l].ok();
-      // A rejected limb's markers are not trusted for anything this frame, the joint-aided
-      // rescue fits below included: its joints come from their other limbs.
-      if (repair.check == LabelCheck::Rejected)
-        for (int i = 0; i < points[l].size; ++i) points[l].visible[static_cast<std::size_t>(i)] = false;
-    } else {
-      usable[l] = acceptFit(l, points[l], fits[l]);
-    }
-    limb_quality[l] = usable[l]                                     ? Quality::Calculated
-                      : pose.limbLabels[l].check == LabelCheck::Rejected ? Quality::Impossible
-                      : fits[l].quality == FitQuality::TooFewPoints ? Quality::NotCalculated
-                                                                    : Quality::Impossible;
-  }
   if (options_.checkLabels) {
-    // The joints' two estimates against each other (marker_consistency.hpp).
-    std::array<bool, jointCount> disagrees{};
-    std::array<int, limbCount> checked{}, disagreeing{}, visible{};
-    std::array<bool, limbCount> blamed{};
-    bool any = false;
-    const S factor2 = static_cast<S>(options_.jointAgreementFactor * options_.jointAgreementFactor);
-    const S floor2 = static_cast<S>(options_.jointAgreementFloorMm * options_.jointAgreementFloorMm * 1e-6);
-    for (std::size_t j = 0; j < topology.jointCount; ++j) {
-      const auto p = static_cast<std::size_t>(topology.jointParent[j]);
-      const auto c = static_cast<std::size_t>(topology.jointChild[j]);
-      if (!calibration_.jointCalibrated[j] || !usable[p] || !usable[c]) continue;
-      const Vec3<S> difference =
-          fits[p].rotation * calibration_.jointInParent[j] + fits[p].translation -
-          fits[c].rotation * calibration_.jointInChild[j] - fits[c].translation;
-      const S variance = markerVariance_[p] / weightFor(j, p, points[p]) +
-                         markerVariance_[c] / weightFor(j, c, points[c]);
-      ++checked[p];
-      ++checked[c];
-      if (difference.squaredNorm() > std::max(factor2 * variance, floor2)) {
-        disagrees[j] = true;
-        ++disagreeing[p];
-        ++disagreeing[c];
-        any = true;
-      }
-    }
-    if (any) {
-      for (std::size_t l = 0; l < topology.limbCount; ++l) visible[l] = points[l].visibleCount();
-      blameDisagreeingLimbs(topology, disagrees, checked, disagreeing, visible, blamed);
-      for (std::size_t l = 0; l < topology.limbCount; ++l) {
-        if (!blamed[l]) continue;
-        usable[l] = false;
-        limb_quality[l] = Quality::Impossible;
-        pose.limbLabels[l] = {LabelCheck::Rejected, -1, -1};
-        for (int i = 0; i < points[l].size; ++i) points[l].visible[static_cast<std::size_t>(i)] = false;
-      }
-    }
+    checkLabels(frame, points, fits, usable, pose);
+  } else {
+    for (std::size_t l = 0; l < topology.limbCount; ++l)
+      usable[l] = acceptFit(l, points[l], fits[l]);
   }
+  for (std::size_t l = 0; l < topology.limbCount; ++l)
+    limb_quality[l] = usable[l]                                          ? Quality::Calculated
+                      : pose.limbLabels[l].check == LabelCheck::Rejected ? Quality::Impossible
+                      : fits[l].quality == FitQuality::TooFewPoints      ? Quality::NotCalculated
+                                                                         : Quality::Impossible;
   for (std::size_t j = 0; j < topology.jointCount; ++j)
     pose.jointLabels[j] =
         worse(pose.limbLabels[static_cast<std::size_t>(topology.jointParent[j])].check,
