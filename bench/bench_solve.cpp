@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: MIT
 // The per-frame full-body solve and the calibration, each beside a straightforward
 // reference implementation of the same mathematics (dynamic Eigen matrices, allocation per
-// frame, JacobiSVD), so the speed-up is a ratio read from one run.
+// frame, JacobiSVD), so the speed-up is a ratio read from one run; and the solve without its
+// marker consistency check (the solve before it) beside the solve with it, on clean frames
+// and on frames that each carry a label error.
 #include <benchmark/benchmark.h>
 
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/synth/actor.hpp>
+#include <kiip/synth/label_errors.hpp>
 
 #include <Eigen/SVD>
 
@@ -176,16 +179,40 @@ kiip::Calibration<double, kiip::FullBody> calibrate(const kiip::MarkerFrame<doub
 
 }  // namespace reference
 
-template <class S, class Rotation>
+template <class S, class Rotation, bool CheckLabels = true>
 void BM_Solve(benchmark::State& state) {
   const auto& s = scene<S>();
-  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(s.calibration);
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(
+      s.calibration, kiip::SolveOptions{.checkLabels = CheckLabels});
   kiip::ActorPose<S, kiip::FullBody> pose;
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(solver.solve(s.performance[k], pose));
     benchmark::DoNotOptimize(pose);
     if (++k == s.performance.size()) k = 0;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
+// Every frame spoiled by one label error (the four kinds in turn, 50 mm jumps): the check's
+// repairs at their most frequent, far above any real take's rate.
+template <class S, class Rotation>
+void BM_SolveLabelErrors(benchmark::State& state) {
+  const auto& s = scene<S>();
+  static const Frames<S> spoiled = [&] {
+    const kiip::synth::LabelErrors errors(s.actor, {.spacing = 1});
+    Frames<S> frames = s.performance;
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      errors.apply(s.actor.performanceBegin() + k, frames[k]);
+    return frames;
+  }();
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(s.calibration);
+  kiip::ActorPose<S, kiip::FullBody> pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve(spoiled[k], pose));
+    benchmark::DoNotOptimize(pose);
+    if (++k == spoiled.size()) k = 0;
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
@@ -227,6 +254,16 @@ BENCHMARK(BM_Solve<double, kiip::SvdRotation>)->Name("solve/full_body/double/svd
 BENCHMARK(BM_Solve<float, kiip::SvdRotation>)->Name("solve/full_body/float/svd");
 BENCHMARK(BM_Solve<double, kiip::TriangleRotation>)->Name("solve/full_body/double/triangle");
 BENCHMARK(BM_Solve<float, kiip::TriangleRotation>)->Name("solve/full_body/float/triangle");
+BENCHMARK(BM_Solve<double, kiip::SvdRotation, false>)->Name("solve/full_body/double/svd/no_label_check");
+BENCHMARK(BM_Solve<float, kiip::SvdRotation, false>)->Name("solve/full_body/float/svd/no_label_check");
+BENCHMARK(BM_Solve<double, kiip::TriangleRotation, false>)
+    ->Name("solve/full_body/double/triangle/no_label_check");
+BENCHMARK(BM_Solve<float, kiip::TriangleRotation, false>)
+    ->Name("solve/full_body/float/triangle/no_label_check");
+BENCHMARK(BM_SolveLabelErrors<double, kiip::SvdRotation>)
+    ->Name("solve/full_body/double/svd/label_error_every_frame");
+BENCHMARK(BM_SolveLabelErrors<double, kiip::TriangleRotation>)
+    ->Name("solve/full_body/double/triangle/label_error_every_frame");
 BENCHMARK(BM_SolveReference)->Name("solve/full_body/double/reference");
 BENCHMARK(BM_Calibrate)->Name("calibrate/full_body/double")->Arg(1200)->Arg(12000)->Arg(60000)
     ->Unit(benchmark::kMillisecond);

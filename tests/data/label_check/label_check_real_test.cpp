@@ -1,0 +1,268 @@
+// SPDX-License-Identifier: MIT
+// The per-frame marker consistency check on real captures (../shared/data): how many frames
+// of each take it flags as they are, what that does to the joints, and label errors injected
+// into the real clusters (skin markers and plates, not the synthetic actor's rigid ones).
+#include <boost/test/unit_test.hpp>
+
+#include <kiip/calibration/report.hpp>
+#include <kiip/synth/rng.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../real_capture/real_capture_support.hpp"
+
+namespace {
+
+using kiip::CalibrationTrial;
+using kiip::JointSpec;
+using kiip::LabelCheck;
+using kiip::LimbSpec;
+using kiip::Quality;
+using kiip::Vec3d;
+using kiip::test::Take;
+
+struct BtkHips {
+  static constexpr std::array limbs{LimbSpec{"pelvis", 4}, LimbSpec{"thigh_l", 5},
+                                    LimbSpec{"thigh_r", 5}};
+  static constexpr std::array joints{JointSpec{"hip_l", "pelvis", "thigh_l"},
+                                     JointSpec{"hip_r", "pelvis", "thigh_r"}};
+};
+const std::array<std::vector<std::string>, 3> btkLabels{
+    std::vector<std::string>{"LASI", "RASI", "LPSI", "RPSI"},
+    {"LF01", "LF02", "LF03", "LF04", "LF05"},
+    {"RF01", "RF02", "RF03", "RF04", "RF05"}};
+
+struct QualisysRightLeg {
+  static constexpr std::array limbs{LimbSpec{"pelvis", 4}, LimbSpec{"thigh_r", 3},
+                                    LimbSpec{"shank_r", 3}};
+  static constexpr std::array joints{JointSpec{"hip_r", "pelvis", "thigh_r"},
+                                     JointSpec{"knee_r", "thigh_r", "shank_r"}};
+};
+const std::array<std::vector<std::string>, 3> qualisysLabels{
+    std::vector<std::string>{"LASIS", "RASIS", "LPSIS", "RPSIS"},
+    {"RTHI1", "RTHI2", "RTHI3"},
+    {"RLEG1", "RLEG2", "RLEG3"}};
+
+struct HybridLegs {
+  static constexpr std::array limbs{
+      LimbSpec{"pelvis", 3},  LimbSpec{"thigh_r", 4}, LimbSpec{"shank_r", 4}, LimbSpec{"foot_r", 3},
+      LimbSpec{"thigh_l", 4}, LimbSpec{"shank_l", 4}, LimbSpec{"foot_l", 3}};
+  static constexpr std::array joints{
+      JointSpec{"hip_r", "pelvis", "thigh_r"},   JointSpec{"knee_r", "thigh_r", "shank_r"},
+      JointSpec{"ankle_r", "shank_r", "foot_r"}, JointSpec{"hip_l", "pelvis", "thigh_l"},
+      JointSpec{"knee_l", "thigh_l", "shank_l"}, JointSpec{"ankle_l", "shank_l", "foot_l"}};
+};
+const std::array<std::vector<std::string>, 7> hybridLabels{
+    std::vector<std::string>{"R_ASIS", "L_ASIS", "SACRUM"},
+    {"R_THIGH_1", "R_THIGH_2", "R_THIGH_3", "R_THIGH_4"},
+    {"R_SHANK_1", "R_SHANK_2", "R_SHANK_3", "R_SHANK_4"},
+    {"R_HEEL", "R_MT_1", "R_MT_5"},
+    {"L_THIGH_1", "L_THIGH_2", "L_THIGH_3", "L_THIGH_4"},
+    {"L_SHANK_1", "L_SHANK_2", "L_SHANK_3", "L_SHANK_4"},
+    {"L_HEEL", "L_MT_1", "L_MT_5"}};
+
+struct AmassLegs {
+  static constexpr std::array limbs = HybridLegs::limbs;
+  static constexpr std::array joints = HybridLegs::joints;
+};
+const std::array<std::vector<std::string>, 7> amassLabels{
+    std::vector<std::string>{"PV1", "PV2", "PV3", "pv4"},
+    {"RTH1", "RTH2", "RTH3", "RTH4"}, {"RSK1", "RSK2", "RSK3", "RSK4"}, {"RFT1", "RFT2", "RFT3"},
+    {"LTH1", "LTH2", "LTH3", "LTH4"}, {"LSK1", "LSK2", "LSK3", "LSK4"}, {"LFT1", "LFT2", "LFT3"}};
+
+/// What the check did on one take as it is, and with label errors injected into it.
+struct TakeFigures {
+  std::size_t frames = 0, flaggedFrames = 0;
+  std::array<long, 4> byCheck{};  ///< limb-frames per LabelCheck
+  std::string perLimb;
+  double meanMoveMm = 0.0;  ///< joints, check on against off, over frames calculated in both
+  double maxMoveMm = 0.0;
+  long jointFramesOn = 0, jointFramesOff = 0;
+  // Injected: a swap of two labels of one limb or a 50 mm jump, every fourth frame.
+  long injected = 0, detected = 0;
+  double maxShiftMm = 0.0, maxShiftOffMm = 0.0;
+};
+
+template <class Topology>
+TakeFigures measure(const kiip::Calibration<double, Topology>& calibration, const Take<Topology>& take) {
+  using T = kiip::TopologyTraits<Topology>;
+  using Frame = typename Take<Topology>::Frame;
+  const kiip::ActorSolver<double, Topology, kiip::SvdRotation> on(calibration);
+  const kiip::ActorSolver<double, Topology, kiip::SvdRotation> off(calibration,
+                                                                   {.checkLabels = false});
+  kiip::ActorPose<double, Topology> pose_on, pose_off, spoiled_on, spoiled_off;
+  TakeFigures f;
+  std::array<long, T::limbCount> flagged{};
+  const kiip::synth::CounterRng rng(11);
+  double move_sum = 0.0;
+  long moves = 0;
+  for (std::size_t k = 0; k < take.frames.size(); ++k) {
+    const Frame& frame = take.frames[k];
+    (void)on.solve(frame, pose_on);
+    (void)off.solve(frame, pose_off);
+    ++f.frames;
+    f.flaggedFrames += pose_on.flaggedLimbs() > 0 ? 1 : 0;
+    for (std::size_t l = 0; l < T::limbCount; ++l) {
+      ++f.byCheck[static_cast<std::size_t>(pose_on.limbLabels[l].check)];
+      flagged[l] += pose_on.limbLabels[l].check != LabelCheck::Consistent ? 1 : 0;
+    }
+    for (std::size_t j = 0; j < T::jointCount; ++j) {
+      const bool a = pose_on.joints[j].quality == Quality::Calculated;
+      const bool b = pose_off.joints[j].quality == Quality::Calculated;
+      f.jointFramesOn += a;
+      f.jointFramesOff += b;
+      if (a && b) {
+        const double mm = (pose_on.joints[j].position - pose_off.joints[j].position).norm() * 1e3;
+        move_sum += mm;
+        ++moves;
+        f.maxMoveMm = std::max(f.maxMoveMm, mm);
+      }
+    }
+    // Inject into frames the check passed as they are, so that any flag is the error's.
+    if (k % 4 != 2 || pose_on.flaggedLimbs() > 0) continue;
+    const auto m = static_cast<std::size_t>(rng.bits(kiip::synth::Stream::LabelErrors, k) % T::markerCount);
+    if (!frame.markers[m].visible()) continue;
+    const auto l = static_cast<std::size_t>(T::markerLimb[m]);
+    Frame spoiled = frame;
+    if ((k / 4) % 2 == 0) {
+      // A swap with the next visible marker of the same limb, 20 mm away or more.
+      bool swapped = false;
+      for (int i = 1; i < T::limbMarkers[l] && !swapped; ++i) {
+        const auto o = static_cast<std::size_t>(
+            T::markerOffset[l] + (static_cast<int>(m) - T::markerOffset[l] + i) % T::limbMarkers[l]);
+        if (!frame.markers[o].visible() ||
+            (frame.markers[o].position - frame.markers[m].position).norm() < 0.02)
+          continue;
+        std::swap(spoiled.markers[m].position, spoiled.markers[o].position);
+        swapped = true;
+      }
+      if (!swapped) continue;
+    } else {
+      Vec3d direction(rng.uniform(-1.0, 1.0, kiip::synth::Stream::LabelErrors, k, 1),
+                      rng.uniform(-1.0, 1.0, kiip::synth::Stream::LabelErrors, k, 2),
+                      rng.uniform(-1.0, 1.0, kiip::synth::Stream::LabelErrors, k, 3));
+      if (direction.norm() < 0.1) continue;
+      spoiled.markers[m].position += 0.05 * direction.normalized();
+    }
+    (void)on.solve(spoiled, spoiled_on);
+    (void)off.solve(spoiled, spoiled_off);
+    ++f.injected;
+    f.detected += spoiled_on.limbLabels[l].check != LabelCheck::Consistent ? 1 : 0;
+    for (std::size_t j = 0; j < T::jointCount; ++j) {
+      if (pose_on.joints[j].quality == Quality::Calculated &&
+          spoiled_on.joints[j].quality == Quality::Calculated)
+        f.maxShiftMm = std::max(
+            f.maxShiftMm, (spoiled_on.joints[j].position - pose_on.joints[j].position).norm() * 1e3);
+      if (pose_off.joints[j].quality == Quality::Calculated &&
+          spoiled_off.joints[j].quality == Quality::Calculated)
+        f.maxShiftOffMm = std::max(
+            f.maxShiftOffMm,
+            (spoiled_off.joints[j].position - pose_off.joints[j].position).norm() * 1e3);
+    }
+  }
+  f.meanMoveMm = moves > 0 ? move_sum / static_cast<double>(moves) : 0.0;
+  std::ostringstream limbs;
+  for (std::size_t l = 0; l < T::limbCount; ++l)
+    if (flagged[l] > 0) limbs << " " << T::limbName(l) << " " << flagged[l];
+  f.perLimb = limbs.str();
+  return f;
+}
+
+void print(const std::string& name, const TakeFigures& f) {
+  BOOST_TEST_MESSAGE(name << ": " << f.flaggedFrames << " of " << f.frames << " frames flagged ("
+                          << 100.0 * static_cast<double>(f.flaggedFrames) /
+                                 static_cast<double>(std::max<std::size_t>(f.frames, 1))
+                          << " %); limb-frames: " << f.byCheck[1] << " marker left out, "
+                          << f.byCheck[2] << " swap undone, " << f.byCheck[3]
+                          << " rejected; per limb:" << f.perLimb << "; joints against the check off: mean "
+                          << f.meanMoveMm << " mm, max " << f.maxMoveMm << " mm, joint-frames "
+                          << f.jointFramesOn << " (off " << f.jointFramesOff << ")");
+  BOOST_TEST_MESSAGE(name << ", injected (in-limb swaps and 50 mm jumps): detected " << f.detected
+                          << " of " << f.injected << ", largest joint shift " << f.maxShiftMm
+                          << " mm (check off " << f.maxShiftOffMm << " mm)");
+}
+
+/// What every take must show: few frames flagged as they are, the injected errors seen.
+void require(const TakeFigures& f, double max_flagged_share) {
+  BOOST_TEST(static_cast<double>(f.flaggedFrames) <=
+             max_flagged_share * static_cast<double>(f.frames));
+  BOOST_TEST(f.injected >= 20);
+  BOOST_TEST(static_cast<double>(f.detected) >= 0.95 * static_cast<double>(f.injected));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(btk_walk_with_its_functional_hip_calibration) {
+  const Take<BtkHips> lhip("btkdata/others/FunctionalLHip.c3d", btkLabels);
+  const Take<BtkHips> walk("btkdata/others/FunctionalWalk.c3d", btkLabels);
+  const std::size_t base = lhip.firstBasePose();
+  BOOST_TEST_REQUIRE(base < lhip.frames.size());
+  const std::vector<CalibrationTrial<double, 14>> trials{
+      {lhip.range(0, lhip.frames.size()), "FunctionalLHip"}};
+  const auto c = kiip::test::calibrateFrom<BtkHips>(lhip.frames[base], trials);
+  BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
+  const TakeFigures f = measure(c.calibration, walk);
+  print("btkdata FunctionalWalk", f);
+  require(f, 0.02);
+  // The left hip still matches the upstream SCoRE as the real-capture test asserts.
+  const auto joints = kiip::test::solveJoints(c.calibration, walk);
+  std::vector<Vec3d> score;
+  for (std::size_t k = 0; k < walk.frames.size(); ++k)
+    score.push_back(walk.point("LeftHipCenterScore", k));
+  const double left = kiip::test::meanDistanceMm(joints[0], score);
+  BOOST_TEST_MESSAGE("btkdata FunctionalWalk: left hip vs LeftHipCenterScore " << left << " mm");
+  BOOST_TEST(left < 8.0);
+  BOOST_TEST(f.maxShiftMm <= 5.0);
+}
+
+BOOST_AUTO_TEST_CASE(qualisys_knee_trial_three_marker_clusters) {
+  const Take<QualisysRightLeg> anat("biobuddy/anat_pose_ECH.c3d", qualisysLabels);
+  const Take<QualisysRightLeg> hip("biobuddy/functional_trials/right_hip.c3d", qualisysLabels);
+  const Take<QualisysRightLeg> knee("biobuddy/functional_trials/right_knee.c3d", qualisysLabels);
+  const std::size_t base = anat.firstBasePose();
+  BOOST_TEST_REQUIRE(base < anat.frames.size());
+  const std::vector<CalibrationTrial<double, 10>> trials{
+      {anat.range(0, anat.frames.size()), "anat_pose_ECH"},
+      {hip.range(0, hip.frames.size()), "right_hip"},
+      {knee.range(0, knee.frames.size()), "right_knee"}};
+  const auto c = kiip::test::calibrateFrom<QualisysRightLeg>(anat.frames[base], trials);
+  BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
+  const TakeFigures f = measure(c.calibration, knee);
+  print("biobuddy right_knee", f);
+  require(f, 0.02);
+  const TakeFigures g = measure(c.calibration, hip);
+  print("biobuddy right_hip", g);
+  require(g, 0.02);
+}
+
+BOOST_AUTO_TEST_CASE(sample_26_plates_through_the_walk) {
+  const Take<HybridLegs> standing("c3d-org/sample_26/Standing_Hybrid_1.c3d", hybridLabels);
+  const Take<HybridLegs> walk("c3d-org/sample_26/Walking_Hybrid_1_1.c3d", hybridLabels);
+  const std::size_t base = standing.firstBasePose();
+  BOOST_TEST_REQUIRE(base < standing.frames.size());
+  const std::vector<CalibrationTrial<double, 25>> trials{
+      {standing.range(0, standing.frames.size()), "Standing_Hybrid_1"}};
+  const auto c = kiip::test::calibrateFrom<HybridLegs>(standing.frames[base], trials);
+  BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
+  const TakeFigures f = measure(c.calibration, walk);
+  print("sample_26 Walking_Hybrid_1_1", f);
+  require(f, 0.05);
+}
+
+BOOST_AUTO_TEST_CASE(sample_01_gait_skin_clusters) {
+  const Take<AmassLegs> gait("c3d-org/sample_01/Eb015pr.c3d", amassLabels);
+  const std::size_t base = gait.firstBasePose();
+  BOOST_TEST_REQUIRE(base < gait.frames.size());
+  const std::vector<CalibrationTrial<double, 26>> trials{
+      {gait.range(0, gait.frames.size()), "Eb015pr"}};
+  const auto c = kiip::test::calibrateFrom<AmassLegs>(gait.frames[base], trials);
+  BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
+  const TakeFigures f = measure(c.calibration, gait);
+  print("sample_01 Eb015pr", f);
+  require(f, 0.05);
+}
