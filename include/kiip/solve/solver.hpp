@@ -47,13 +47,13 @@ struct SolveOptions {
   /// retried without each marker in turn, the solve before the check.
   bool checkLabels = true;
   double labelResidualFactor = 5.0;
-  double labelResidualFloorMm = 3.0;
+  double labelResidualFloorMm = 10.0;
   /// Then, where a joint's estimates from its two limbs lie farther apart than
   /// jointAgreementFactor × the expected SD of their difference (from each limb's typical
   /// residual and the estimates' weights), and jointAgreementFloorMm, the limb whose joints
   /// disagree most is rejected.
   double jointAgreementFactor = 4.0;
-  double jointAgreementFloorMm = 6.0;
+  double jointAgreementFloorMm = 30.0;
 
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.

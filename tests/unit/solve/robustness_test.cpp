@@ -187,14 +187,25 @@ BOOST_AUTO_TEST_CASE(a_jumped_marker_is_left_out_and_a_flipped_limb_is_flagged) 
   const auto knee = static_cast<std::size_t>(Body::jointIndex("knee_r"));
   BOOST_TEST((pose.joints[knee].position - f.truth(30, knee)).norm() < 1e-6);
 
-  // A three-marker foot with two labels swapped cannot be repaired: it is flagged.
+  BOOST_TEST((pose.limbLabels[thigh].check == kiip::LabelCheck::MarkerLeftOut));
+  BOOST_TEST(pose.limbLabels[thigh].first == 1);
+  BOOST_TEST((pose.jointLabels[knee] == kiip::LabelCheck::MarkerLeftOut));
+
+  // A three-marker foot with two labels swapped: the marker check exchanges them back.
   const auto foot = static_cast<std::size_t>(Body::limbIndex("foot_l"));
   const auto toe = static_cast<std::size_t>(Body::markerOffset[foot]);
   auto flipped = f.frame(31);
   std::swap(flipped.markers[toe].position, flipped.markers[toe + 2].position);
   BOOST_TEST(solver.solve(flipped, pose).isOk());
-  BOOST_TEST(pose.limbs[foot].quality == Quality::Impossible);
+  BOOST_TEST(pose.limbs[foot].quality == Quality::Calculated);
+  BOOST_TEST((pose.limbLabels[foot].check == kiip::LabelCheck::SwapUndone));
   const auto ankle = static_cast<std::size_t>(Body::jointIndex("ankle_l"));
+  BOOST_TEST((pose.joints[ankle].position - f.truth(31, ankle)).norm() < 1e-6);
+  // Without the check it cannot be repaired: it is flagged, the ankle from the shin alone.
+  const kiip::ActorSolver<double, FullBody, SvdRotation> unchecked(f.calibration,
+                                                                   {.checkLabels = false});
+  BOOST_TEST(unchecked.solve(flipped, pose).isOk());
+  BOOST_TEST(pose.limbs[foot].quality == Quality::Impossible);
   BOOST_TEST(pose.joints[ankle].quality == Quality::Calculated);  // from the shin
   BOOST_TEST((pose.joints[ankle].position - f.truth(31, ankle)).norm() < 1e-6);
 
