@@ -354,6 +354,9 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
 
   std::vector<std::size_t> calculated(J, 0);
   std::size_t any = 0, every = 0, failed = 0;
+  // The marker consistency check's flags: frames with any, limb-frames per LabelCheck.
+  std::size_t flagged_frames = 0;
+  std::array<std::size_t, 4> label_checks{};
   double solve_seconds = 0.0;
   std::optional<Progress> progress;
   if (where.batch == nullptr) progress.emplace("solve", frames);
@@ -370,6 +373,9 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
         ++n;
       }
     any += n > 0 ? 1 : 0;
+    flagged_frames += pose.flaggedLimbs() > 0 ? 1 : 0;
+    for (std::size_t l = 0; l < topology.limbCount; ++l)
+      ++label_checks[static_cast<std::size_t>(pose.limbLabels[l].check)];
     every += n == J ? 1 : 0;
     if (csv) {
       std::array<Vec3d, TopologyTraitsOf<Topology>::jointCapacity> positions;
@@ -407,6 +413,11 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
   out.say("solve: %zu frames, rotation %s\n", frames, rotation_name.c_str());
   out.say("  frames solved: %zu of %zu (every joint calculated: %zu)\n", any, frames, every);
   if (failed > 0) out.say("  frames rejected by the solver: %zu\n", failed);
+  out.say("  label check: %zu frames flagged (limb-frames: %zu marker left out, %zu swap undone, "
+          "%zu rejected)\n",
+          flagged_frames, label_checks[static_cast<std::size_t>(LabelCheck::MarkerLeftOut)],
+          label_checks[static_cast<std::size_t>(LabelCheck::SwapUndone)],
+          label_checks[static_cast<std::size_t>(LabelCheck::Rejected)]);
   out.say("  joint coverage: %.2f%% (%zu of %zu joint-frames)\n",
               joint_frames > 0 ? 100.0 * static_cast<double>(total) / joint_frames : 0.0, total,
               frames * J);
