@@ -2,7 +2,8 @@
 // The per-frame actor solve (docs/mathematics.md, "The per-frame solve"): rigid limb transforms,
 // one joint estimate per adjacent limb weighted by its expected error, then a root-outwards walk
 // that keeps every bone at its calibrated length. A limb with too few markers is fitted with the
-// joints its neighbours place. Declarations; the bodies are in solver.hxx.
+// joints its neighbours place; one whose labels disagree with its template is repaired or
+// rejected first (marker_consistency.hpp). Declarations; the bodies are in solver.hxx.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 #include "kiip/core/status.hpp"
 #include "kiip/fit/fit_limbs.hpp"
 #include "kiip/fit/limb_points.hpp"
+#include "kiip/solve/marker_consistency.hpp"
 #include "kiip/solve/pose.hpp"
 
 namespace kiip {
@@ -37,6 +39,21 @@ struct SolveOptions {
   double maxJointVarianceRatio = 16.0;
   /// Keep each bone at its calibrated length, walking from the root (docs/mathematics.md, step 5).
   bool keepBoneLengths = true;
+  /// The per-frame marker consistency check (docs/accuracy.md, "Label errors"): a limb with
+  /// a visible marker farther than labelResidualFactor × its calibrated typical residual
+  /// (and labelResidualFloorMm) from its fitted template position is repaired, by undoing a
+  /// swap of two labels or leaving one marker out, or rejected; ActorPose::limbLabels and
+  /// jointLabels say which. Off: only a fit whose RMS exceeds the outlier limit above is
+  /// retried without each marker in turn, the solve before the check.
+  bool checkLabels = true;
+  double labelResidualFactor = 5.0;
+  double labelResidualFloorMm = 10.0;
+  /// Then, where a joint's estimates from its two limbs lie farther apart than
+  /// jointAgreementFactor × the expected SD of their difference (from each limb's typical
+  /// residual and the estimates' weights), and jointAgreementFloorMm, the limb whose joints
+  /// disagree most is rejected.
+  double jointAgreementFactor = 4.0;
+  double jointAgreementFloorMm = 30.0;
 
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
@@ -49,6 +66,17 @@ struct SolveOptions {
       return {StatusCode::InvalidInput, "SolveOptions: maxRescueVarianceRatio must be positive"};
     if (!(maxJointVarianceRatio > 0.0))
       return {StatusCode::InvalidInput, "SolveOptions: maxJointVarianceRatio must be positive"};
+    if (!(labelResidualFactor > 0.0) || !std::isfinite(labelResidualFactor))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: labelResidualFactor must be positive and finite"};
+    if (!(labelResidualFloorMm >= 0.0) || !std::isfinite(labelResidualFloorMm))
+      return {StatusCode::InvalidInput, "SolveOptions: labelResidualFloorMm must be >= 0 and finite"};
+    if (!(jointAgreementFactor > 0.0) || !std::isfinite(jointAgreementFactor))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: jointAgreementFactor must be positive and finite"};
+    if (!(jointAgreementFloorMm >= 0.0) || !std::isfinite(jointAgreementFloorMm))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: jointAgreementFloorMm must be >= 0 and finite"};
     return Status::ok();
   }
 };
@@ -91,6 +119,11 @@ class ActorSolver {
   /// Whether limb `limb`'s fit can be used; a fit far above the limb's typical residual is
   /// retried without each marker in turn (a jumped or swapped marker).
   bool acceptFit(std::size_t limb, Points& points, RigidFit<S>& fit) const noexcept;
+  /// The marker consistency check (marker_consistency.hpp) on the fitted limbs: repairs
+  /// `points` and `fits`, sets `usable` and the pose's label flags.
+  void checkLabels(const Frame& frame, std::array<Points, limbCount>& points,
+                   std::array<RigidFit<S>, limbCount>& fits, std::array<bool, limbCount>& usable,
+                   Pose& pose) const noexcept;
   /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
   S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 
@@ -102,6 +135,10 @@ class ActorSolver {
   References references_{};
   SolveOptions options_;
   std::array<S, limbCount> outlierThreshold_{};
+  std::array<LabelLimits<S>, limbCount> labelLimits_{};
+  /// Each limb's marker noise variance per coordinate, from its typical residual: a rigid
+  /// fit of n markers leaves 3n - 6 of their 3n noise dimensions in the residual.
+  std::array<S, limbCount> markerVariance_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible
   std::array<S, jointCount> childWeight_{};
   /// estimateWeight's least-squares model against the rotation method's own error, with
