@@ -515,6 +515,21 @@ inline std::vector<StatusCase> okCases() {
          return agree(file.joints.size() == 2 && sameBvh(file, io::parseBvh(kBvh, "take.bvh")),
                       "tryParseBvh and parseBvh differ");
        }},
+      {"tryCharacterFromBvh: a valid file, as characterFromBvh", "",
+       [] {
+         const io::BvhFile file = io::parseBvh(kBvh, "take.bvh");
+         retarget::Character c;
+         if (Status s = retarget::tryCharacterFromBvh(c, file, {.restFrame = 0}); !s) return s;
+         const retarget::Character expected = retarget::characterFromBvh(file, {.restFrame = 0});
+         bool same = c.joints.size() == expected.joints.size();
+         for (std::size_t j = 0; same && j < c.joints.size(); ++j)
+           same = c.joints[j].name == expected.joints[j].name &&
+                  c.joints[j].parent == expected.joints[j].parent &&
+                  c.joints[j].offset == expected.joints[j].offset &&
+                  c.joints[j].rotation == expected.joints[j].rotation &&
+                  c.joints[j].role == expected.joints[j].role;
+         return agree(same, "tryCharacterFromBvh and characterFromBvh differ");
+       }},
       {"tryParseC3d: a valid file, as parseC3d", "",
        [] {
          const std::vector<std::uint8_t> bytes = c3dBytes();
@@ -900,6 +915,27 @@ inline std::vector<LoaderCase> loaderCases() {
          retarget::Character c = twoJoints();
          retarget::applyRoleMap(c, "chest: chest\n", "roles.txt");
        }},
+      // characters from BVH
+      {"characterFromBvh: a file without joints", "characterFromBvh: the BVH file has no joints",
+       bad,
+       [] {
+         retarget::Character out;
+         return retarget::tryCharacterFromBvh(out, io::BvhFile{});
+       },
+       [] { (void)retarget::characterFromBvh(io::BvhFile{}); }},
+      {"characterFromBvh: a rest frame the file does not have", "rest frame 3 does not exist", bad,
+       [] {
+         retarget::Character out;
+         return retarget::tryCharacterFromBvh(out, io::parseBvh(kBvh, "take.bvh"), {.restFrame = 3});
+       },
+       [] { (void)retarget::characterFromBvh(io::parseBvh(kBvh, "take.bvh"), {.restFrame = 3}); }},
+      {"readCharacterBvh: a missing file", "cannot open '/nonexistent-kiip-dir/char.bvh' for reading",
+       unreadable,
+       [] {
+         retarget::Character out;
+         return retarget::tryReadCharacterBvh(out, "/nonexistent-kiip-dir/char.bvh");
+       },
+       [] { (void)retarget::readCharacterBvh("/nonexistent-kiip-dir/char.bvh"); }},
       // FileReader
       {"FileReader::open: a missing file", "/nonexistent-kiip-dir/take.c3d: cannot open file",
        unreadable,

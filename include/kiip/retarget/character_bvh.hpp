@@ -11,9 +11,14 @@
 #include <Eigen/Geometry>
 
 #include "kiip/config.hpp"
+#include "kiip/core/status.hpp"
 #include "kiip/io/bvh.hpp"
 #include "kiip/retarget/character.hpp"
 #include "kiip/retarget/role_detection.hpp"
+
+#if KIIP_USE_EXCEPTIONS
+#include <exception>
+#endif
 
 namespace kiip::retarget {
 
@@ -28,33 +33,24 @@ struct CharacterFromBvhOptions {
   bool detectRoles = true;
 };
 
-/// The character of a BVH file: one joint per BVH joint, in file order, with the same names
-/// (unsanitised: "mixamorig:Hips" stays) and parents. Each joint's offset and rotation are
-/// its rest transform relative to its parent, in the file's units and axes (no conversion:
-/// the retargeter aligns the character's axes itself); for the root, the offset is its rest
-/// position. With options.restFrame = k, restWorld() equals io::bvhWorldTransforms(file, k).
-/// A joint's End Site becomes hasEnd / endOffset.
-///
-/// Errors (kiip::fail): a file without joints, a restFrame other than -1 or 0..frames-1
-/// (the message gives the frame count), and a broken hierarchy (Character::validate).
-/// Allocates.
-///
-/// **Example**
-/// \code
-/// auto walk = kiip::io::readBvh("131_01.bvh");
-/// kiip::retarget::Character c = kiip::retarget::characterFromBvh(walk, {.restFrame = 0});
-/// \endcode
-inline Character characterFromBvh(const io::BvhFile& file,
-                                  const CharacterFromBvhOptions& options = {}) {
-  if (file.joints.empty()) fail("characterFromBvh: the BVH file has no joints");
+namespace detail {
+/// characterFromBvh's one implementation: Ok with the character in `out`, or the error.
+inline Status buildCharacterFromBvh(Character& out, const io::BvhFile& file,
+                                    const CharacterFromBvhOptions& options) {
+  if (file.joints.empty())
+    return Status(StatusCode::InvalidInput, "characterFromBvh: the BVH file has no joints");
   const int frame = options.restFrame;
   if (frame < -1 || (frame >= 0 && static_cast<std::size_t>(frame) >= file.frames))
-    fail("characterFromBvh: rest frame " + std::to_string(frame) + " does not exist: the file has " +
-         std::to_string(file.frames) + " frames, so use -1 (the hierarchy's offsets)" +
-         (file.frames > 0 ? " or 0 to " + std::to_string(file.frames - 1) : std::string()));
+    return Status(StatusCode::InvalidInput,
+                  "characterFromBvh: rest frame " + std::to_string(frame) +
+                      " does not exist: the file has " + std::to_string(file.frames) +
+                      " frames, so use -1 (the hierarchy's offsets)" +
+                      (file.frames > 0 ? " or 0 to " + std::to_string(file.frames - 1)
+                                       : std::string()));
   const std::size_t channels = file.channelCount();
   if (frame >= 0 && file.values.size() != file.frames * channels)
-    fail("characterFromBvh: the motion table is not frames * channelCount() values");
+    return Status(StatusCode::InvalidInput,
+                  "characterFromBvh: the motion table is not frames * channelCount() values");
 
   Character character;
   character.joints.reserve(file.joints.size());
@@ -78,8 +74,49 @@ inline Character characterFromBvh(const io::BvhFile& file,
     character.joints.push_back(std::move(joint));
   }
   if (options.detectRoles) retarget::detectRoles(character);
-  character.validate();
+  if (Status status = character.check(); !status) return status;
+  out = std::move(character);
+  return Status::ok();
+}
+}  // namespace detail
+
+/// The character of a BVH file: one joint per BVH joint, in file order, with the same names
+/// (unsanitised: "mixamorig:Hips" stays) and parents. Each joint's offset and rotation are
+/// its rest transform relative to its parent, in the file's units and axes (no conversion:
+/// the retargeter aligns the character's axes itself); for the root, the offset is its rest
+/// position. With options.restFrame = k, restWorld() equals io::bvhWorldTransforms(file, k).
+/// A joint's End Site becomes hasEnd / endOffset.
+///
+/// Errors (kiip::fail; tryCharacterFromBvh returns them as a Status): a file without
+/// joints, a restFrame other than -1 or 0..frames-1 (the message gives the frame count),
+/// and a broken hierarchy (Character::check). Allocates.
+///
+/// **Example**
+/// \code
+/// auto walk = kiip::io::readBvh("131_01.bvh");
+/// kiip::retarget::Character c = kiip::retarget::characterFromBvh(walk, {.restFrame = 0});
+/// \endcode
+inline Character characterFromBvh(const io::BvhFile& file,
+                                  const CharacterFromBvhOptions& options = {}) {
+  Character character;
+  if (Status status = detail::buildCharacterFromBvh(character, file, options); !status)
+    fail(status.reason());
   return character;
+}
+
+/// characterFromBvh without exceptions: Ok with the character in `out`, or InvalidInput
+/// and `out` unchanged. Works the same with -fno-exceptions (docs/errors.md).
+[[nodiscard]] inline Status tryCharacterFromBvh(Character& out, const io::BvhFile& file,
+                                                const CharacterFromBvhOptions& options = {}) noexcept {
+#if KIIP_USE_EXCEPTIONS
+  try {
+#endif
+    return detail::buildCharacterFromBvh(out, file, options);
+#if KIIP_USE_EXCEPTIONS
+  } catch (const std::exception& e) {  // an allocation failure: still no exception out
+    return Status(StatusCode::InvalidInput, e.what());
+  }
+#endif
 }
 
 /// Reads a BVH file (io::readBvh) and builds its character; see characterFromBvh. Errors
@@ -87,6 +124,14 @@ inline Character characterFromBvh(const io::BvhFile& file,
 inline Character readCharacterBvh(const std::string& path,
                                   const CharacterFromBvhOptions& options = {}) {
   return characterFromBvh(io::readBvh(path), options);
+}
+
+/// readCharacterBvh without exceptions (ReaderFailed when the file cannot be read).
+[[nodiscard]] inline Status tryReadCharacterBvh(Character& out, const std::string& path,
+                                                const CharacterFromBvhOptions& options = {}) noexcept {
+  io::BvhFile file;
+  if (Status status = io::tryReadBvh(file, path); !status) return status;
+  return tryCharacterFromBvh(out, file, options);
 }
 
 }  // namespace kiip::retarget
