@@ -236,6 +236,14 @@ inline std::optional<io::UpAxis> upOption(const Option& up) {
   return axis;
 }
 
+/// --filter none|causal (kiip solve, kiip live): whether the causal filter
+/// (kiip/filter/causal.hpp) runs after the solve; none when not given.
+inline bool filterOption(const Option& filter) {
+  if (!filter.value || *filter.value == "none") return false;
+  if (*filter.value == "causal") return true;
+  throw UsageError("--filter: expected none or causal, found '" + *filter.value + "'");
+}
+
 /// Writes a joints CSV: `frame,time,` then `<joint>.x,<joint>.y,<joint>.z` for every
 /// topology joint; one row per frame, empty cells for joints not given.
 class JointsCsv {

@@ -50,6 +50,7 @@ const char* const liveHelp =
     "                 [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
     "                 [--ws [HOST:]PORT] [--vmc HOST[:PORT]] [--loop] [--speed X]\n"
     "                 [--duration SECONDS] [--up y|z] [--osc-units m|mm]\n"
+    "                 [--filter none|causal]\n"
     "\n"
     "Takes labelled markers live, runs the pipeline (base pose, gym capture, calibration,\n"
     "solve, optional retargeting) and serves the results while it runs: Foxglove WebSocket\n"
@@ -81,6 +82,9 @@ const char* const liveHelp =
     "  --duration SECONDS       stop after this long (default: the end of the file, or never)\n"
     "  --up y|z                 the input's up axis (file: as kiip solve; OSC: default y)\n"
     "  --osc-units m|mm         units of OSC coordinates (default m)\n"
+    "  --filter none|causal     none (default): the raw per-frame solve; causal: every joint\n"
+    "                           through a constant-acceleration Kalman filter of past frames\n"
+    "                           before it is retargeted and served (docs/accuracy.md)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
     "  --realtime               run the solve and publish threads SCHED_FIFO (if permitted)\n"
@@ -232,7 +236,8 @@ int runLive(int argc, char** argv) {
                               {"roles"},     {"no-foot-planting", false},        {"ws"},
                               {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
                               {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
-                              {"stall-seconds"}, {"wait-clients"}, {"realtime", false}};
+                              {"stall-seconds"}, {"wait-clients"}, {"realtime", false},
+                              {"filter"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   const Option& osc_in = option(options, "osc-in");
   if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
@@ -285,6 +290,7 @@ int runLive(int argc, char** argv) {
     else if (*o.value != "m") throw UsageError("--osc-units: expected m or mm, found '" + *o.value + "'");
   }
   const std::optional<io::UpAxis> up = upOption(option(options, "up"));
+  const bool causal_filter = filterOption(option(options, "filter"));
   ServerOptions server_options;
   server_options.stallSeconds = stall_seconds;
   const bool realtime = option(options, "realtime").given;
@@ -372,6 +378,10 @@ int runLive(int argc, char** argv) {
   const std::size_t character_joints = target ? target->size() : 0;
   queue->forEachSlot([&](LiveFrame& f) { f.character = retarget::CharacterPose<double>(character_joints); });
   SolveLoop solve(shared, *queue, target ? &*target : nullptr, retarget_options, gym_capacity);
+  solve.useCausalFilter(causal_filter);
+  if (causal_filter)
+    std::printf("filter: causal, %.*s\n", static_cast<int>(filter::causalFilterDescription.size()),
+                filter::causalFilterDescription.data());
   if (load.value) {
     auto engine = std::make_unique<Engine>();
     engine->calibration = io::loadCalibration<double, Topology>(*load.value, topologyName);

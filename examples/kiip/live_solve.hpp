@@ -18,6 +18,7 @@
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/calibration/report.hpp>
+#include <kiip/filter/causal.hpp>
 #include <kiip/retarget/retargeter.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
@@ -59,6 +60,10 @@ class SolveLoop {
     engine_ = std::move(engine);
     phase_ = Phase::Solving;
   }
+  /// --filter causal: every solved pose through the causal filter before it is retargeted
+  /// and published. Set-up only (before the first frame).
+  void useCausalFilter(bool on) noexcept { filter_on_ = on; }
+
   void planGym(GymPlan plan) {
     plan_ = plan;
     phase_ = Phase::WaitingForGym;
@@ -87,6 +92,14 @@ class SolveLoop {
     bool solved = false;
     if (e != nullptr) {
       const Status status = e->solver->solve(in.frame, pose_);
+      if (filter_on_) {
+        // A new calibration moves every joint, a looped file starts over: the filter starts
+        // again rather than drag the joints from where they were.
+        if (e->generation != filtered_generation_ || in.pass != filtered_pass_) causal_filter_.reset();
+        filtered_generation_ = e->generation;
+        filtered_pass_ = in.pass;
+        causal_filter_.apply(pose_);
+      }
       solved = true;
       if (!status) shared_.framesRejected.fetch_add(1, std::memory_order_relaxed);
       shared_.framesSolved.fetch_add(1, std::memory_order_relaxed);
@@ -248,6 +261,10 @@ class SolveLoop {
   float progress_ = 0.f;
   std::uint64_t sequence_ = 0;
   ActorPose<double, Topology> pose_;
+  bool filter_on_ = false;
+  filter::CausalFilter<double, Topology> causal_filter_;
+  std::uint32_t filtered_generation_ = 0;
+  decltype(InputFrame::pass) filtered_pass_{};
   std::unique_ptr<Engine> engine_, pending_, retired_;
   std::thread calibration_thread_;
   std::atomic<bool> calibration_done_{false};

@@ -24,6 +24,7 @@
 
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/calibration/report.hpp>
+#include <kiip/filter/causal.hpp>
 #include <kiip/io/actor_bvh.hpp>
 #include <kiip/io/bvh.hpp>
 #include <kiip/io/calibration_file.hpp>
@@ -48,8 +49,9 @@ const char* const solveHelp =
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
     "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
+    "                  [--filter none|causal]\n"
     "       kiip solve TAKE... --markerset FILE --load-calibration FILE --out-dir DIR\n"
-    "                  [--rotation svd|triangle] [--up y|z]\n"
+    "                  [--rotation svd|triangle] [--up y|z] [--filter none|causal]\n"
     "\n"
     "Calibrates the actor from a gym range of the take, or loads a saved calibration, then\n"
     "solves every frame. Prints the calibration report and a summary: frames solved, joint\n"
@@ -82,6 +84,9 @@ const char* const solveHelp =
     "                           calibration always uses svd)\n"
     "  --up y|z                 the input's up axis (default: C3D from POINT:Y_SCREEN, z-up\n"
     "                           without it; TRC y-up)\n"
+    "  --filter none|causal     none (default): the raw per-frame solve; causal: every joint\n"
+    "                           through a constant-acceleration Kalman filter that looks\n"
+    "                           only at past frames (docs/accuracy.md#causal-filter)\n"
     "  --character CHAR.bvh     retarget the solved actor (FullBody only) onto the character of this BVH\n"
     "                           file (its hierarchy, rest pose from the offsets) and write\n"
     "                           the character to --bvh (y-up, the character's units); the\n"
@@ -313,8 +318,9 @@ struct CharacterTarget {
 };
 
 template <class Rotation, class Topology>
-void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const Option& joints,
-              const Option& bvh, const std::optional<CharacterTarget>& target, Report& out,
+void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool causal,
+              const Option& joints, const Option& bvh,
+              const std::optional<CharacterTarget>& target, Report& out,
               const ProgressTarget& where) {
   const io::MarkerTrajectories& t = s.in.trajectories;
   const std::size_t frames = t.frameCount();
@@ -322,6 +328,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
   const std::size_t J = topology.jointCount;
   const ActorSolver<double, Topology, Rotation> solver(s.calibration);
   ActorPose<double, Topology> pose;
+  filter::CausalFilter<double, Topology> causal_filter;
   FrameOf<Topology> frame;
   std::optional<JointsCsvWriter> csv;
   if (joints.value) {
@@ -354,7 +361,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
 
   std::vector<std::size_t> calculated(J, 0);
   std::size_t any = 0, every = 0, failed = 0;
-  double solve_seconds = 0.0;
+  double solve_seconds = 0.0, filter_seconds = 0.0;
   std::optional<Progress> progress;
   if (where.batch == nullptr) progress.emplace("solve", frames);
   for (std::size_t k = 0; k < frames; ++k) {
@@ -362,6 +369,12 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
     const auto begin = std::chrono::steady_clock::now();
     const Status status = solver.solve(frame, pose);
     solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    if (causal) {
+      const auto filter_begin = std::chrono::steady_clock::now();
+      causal_filter.apply(pose);
+      filter_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - filter_begin).count();
+    }
     if (!status) ++failed;
     std::size_t n = 0;
     for (std::size_t j = 0; j < J; ++j)
@@ -420,6 +433,11 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, const 
     out.say("  calibration time: %.3f ms\n", s.calibrationMs);
   out.say("  solve time: %.3f us per frame\n",
               frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0);
+  if (causal)
+    out.say("  filter: causal, %.*s; %.3f us per frame\n",
+            static_cast<int>(filter::causalFilterDescription.size()),
+            filter::causalFilterDescription.data(),
+            frames > 0 ? filter_seconds * 1e6 / static_cast<double>(frames) : 0.0);
   if (feet) {
     out.say("retarget: %zu frames onto %zu character joints, %.3f us per frame\n", frames,
                 target->character.size(),
@@ -441,6 +459,7 @@ struct SolveArgs {
   GymRange range;
   double basePoseSeconds = -1.0;
   std::string rotation = "svd";
+  bool causalFilter = false;  ///< --filter causal
   Option gym, load, save, joints, bvh, character, roles, noPlanting;
 };
 
@@ -557,9 +576,9 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& given, Report& 
 
   out.flush();
   if (a.rotation == "svd")
-    solveAll<SvdRotation>(s, a.rotation, a.joints, a.bvh, target, out, where);
+    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.joints, a.bvh, target, out, where);
   else
-    solveAll<TriangleRotation>(s, a.rotation, a.joints, a.bvh, target, out, where);
+    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.joints, a.bvh, target, out, where);
   return 0;
 }
 
@@ -624,7 +643,7 @@ int runSolve(int argc, char** argv) {
   std::vector<Option> options{{"markerset"}, {"gym"},  {"load-calibration"}, {"base-pose"},
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
                               {"up"},        {"character"}, {"roles"},
-                              {"no-foot-planting", false}, {"out-dir"}};
+                              {"no-foot-planting", false}, {"out-dir"}, {"filter"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
   const Option& out_dir = option(options, "out-dir");
@@ -653,6 +672,7 @@ int runSolve(int argc, char** argv) {
       throw UsageError("--rotation: expected svd or triangle, found '" + a.rotation + "'");
   }
   a.up = upOption(option(options, "up"));
+  a.causalFilter = filterOption(option(options, "filter"));
   for (const std::string& input : positional)
     if (extensionOf(input) != "c3d" && extensionOf(input) != "trc")
       throw UsageError("'" + input + "': the input must be a .c3d or .trc file");

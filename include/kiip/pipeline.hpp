@@ -123,6 +123,14 @@ class Kiip {
       return {StatusCode::Busy, "setSolveOptions: set the options before calibrating"};
     return machine_.setSolveOptions(options);
   }
+  /// The causal filter (kiip/filter/causal.hpp) on every solved pose before its limbs and
+  /// joints are published and retargeted; off by default (the raw solve). Set-up, like
+  /// setSolveOptions: options.check()'s status, or Busy once calibration has started.
+  Status setCausalFilter(bool on, const filter::ConstantAccelerationOptions& options = {}) {
+    if (!machine_.acceptsSetUp())
+      return {StatusCode::Busy, "setCausalFilter: set the filter before calibrating"};
+    return machine_.setCausalFilter(on, options);
+  }
 
   Kiip(const Kiip&) = delete;
   Kiip& operator=(const Kiip&) = delete;

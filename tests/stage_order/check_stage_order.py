@@ -27,6 +27,7 @@ STAGE_ORDER = [
     "fit",          # the limb fits shared by calibration and the solve
     "calibration",
     "solve",
+    "filter",       # causal filters of the solved pose
     "io",           # file formats and readers
     "retarget",
     "runtime",      # triple buffer, async runner

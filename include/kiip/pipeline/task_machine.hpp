@@ -21,6 +21,7 @@
 #include "kiip/calibration/report.hpp"
 #include "kiip/config.hpp"
 #include "kiip/core/status.hpp"
+#include "kiip/filter/causal.hpp"
 #include "kiip/io/reader_concept.hpp"
 #include "kiip/log/level.hpp"
 #include "kiip/pipeline/task.hpp"
@@ -132,6 +133,14 @@ class TaskMachine {
     solve_options_ = options;
     return Status::ok();
   }
+  Status setCausalFilter(bool on, const filter::ConstantAccelerationOptions& options) noexcept {
+    if (const Status checked = options.check(); !checked) return checked;
+    if (on)
+      filter_.emplace(options);
+    else
+      filter_.reset();
+    return Status::ok();
+  }
 
   [[nodiscard]] bool hasBasePose() const noexcept {
     return has_base_pose_.load(std::memory_order_acquire);
@@ -227,6 +236,7 @@ class TaskMachine {
     if (requests & kUseCalibration) {
       calibration_ = pending_calibration_;
       solver_.emplace(calibration_, solve_options_);
+      if (filter_) filter_->reset();
       character.build(calibration_, log);
       gym_processed_.store(true, std::memory_order_release);
       setTask(Task::ProcessMotion);
@@ -273,6 +283,7 @@ class TaskMachine {
         log.postText(LogLevel::Warning, warning);
     }
     solver_.emplace(calibration_, solve_options_);
+    if (filter_) filter_->reset();
     character.build(calibration_, log);
     gym_processed_.store(true, std::memory_order_release);
     setTask(Task::ProcessMotion);
@@ -285,6 +296,7 @@ class TaskMachine {
       frames_rejected_.fetch_add(1, std::memory_order_relaxed);
       log.postText(LogLevel::Warning, result.reason());
     }
+    if (filter_) filter_->apply(pose_);
     outputs.publishPose(pose_);
     character.retarget(pose_);
   }
@@ -316,6 +328,7 @@ class TaskMachine {
   CalibrationType pending_calibration_{};
   Report report_{};
   std::optional<ActorSolver<Scalar, Topology, Rotation>> solver_;
+  std::optional<filter::CausalFilter<Scalar, Topology>> filter_;  ///< setCausalFilter(true)
   ActorPose<Scalar, Topology> pose_{};
 };
 

@@ -261,6 +261,8 @@ BOOST_AUTO_TEST_CASE(bad_usage_exits_2_with_a_reason_and_a_hint) {
   expectUsageError("solve x.c3d --markerset m --gym -1:2", "START must not be negative");
   expectUsageError("solve x.c3d --markerset m --load-calibration c --base-pose 1", "--base-pose needs --gym");
   expectUsageError("solve x.c3d --markerset m --gym 0:8 --rotation qr", "expected svd or triangle");
+  expectUsageError("solve x.c3d --markerset m --gym 0:8 --filter kalman", "--filter: expected none or causal, found 'kalman'");
+  expectUsageError("live x.c3d --markerset m --filter smooth", "--filter: expected none or causal, found 'smooth'");
   expectUsageError("solve x.csv --markerset m --gym 0:8", "must be a .c3d or .trc file");
 }
 
@@ -413,6 +415,36 @@ BOOST_AUTO_TEST_CASE(the_triangle_rotation_and_occlusions_work_too) {
   BOOST_TEST(e.empty > 0);
   BOOST_TEST(!contains(o.out, "joint coverage: 100.00%"));
   BOOST_TEST(e.compared + e.empty == 1320 * 16);
+}
+
+BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_error_and_leaves_the_same_cells_empty) {
+  for (const std::string file : {"noisy.trc", "occluded.trc"}) {
+    BOOST_TEST_CONTEXT(file) {
+      synth("noisy.trc", "--noise 1 --seed 2");
+      synth("occluded.trc", "--occlusions 3 --dropout 0.2 --seed 8");
+      const std::string stem = stemOf(file);
+      const Run raw = solve(file, "_raw", "--gym 0:8");
+      const Run none = solve(file, "_none", "--gym 0:8 --filter none");
+      const Run causal = solve(file, "_causal", "--gym 0:8 --filter causal");
+      BOOST_TEST_REQUIRE(raw.code == 0, raw.err);
+      BOOST_TEST_REQUIRE(none.code == 0, none.err);
+      BOOST_TEST_REQUIRE(causal.code == 0, causal.err);
+      BOOST_TEST(!contains(raw.out, "filter:"));  // the raw solve's report is unchanged
+      BOOST_TEST(contains(causal.out, "  filter: causal, constant-acceleration Kalman on joint positions"));
+      BOOST_TEST(contains(causal.out, "us per frame\n"));
+      BOOST_TEST(slurp(at(stem + "_none.csv")) == slurp(at(stem + "_raw.csv")));  // none is the default
+      const Csv truth = readCsv(at(stem + ".truth.csv"));
+      const Comparison r = compare(readCsv(at(stem + "_raw.csv")), truth);
+      const Comparison c = compare(readCsv(at(stem + "_causal.csv")), truth);
+      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): raw mean " << r.mean() << " mm, max "
+                              << r.max << "; --filter causal mean " << c.mean() << " mm, max " << c.max
+                              << "; empty cells " << r.empty << " / " << c.empty);
+      BOOST_TEST(c.empty == r.empty);  // nothing filled in, nothing dropped
+      BOOST_TEST(c.compared == r.compared);
+      if (file == "noisy.trc") BOOST_TEST(c.mean() < 0.9 * r.mean());
+      else BOOST_TEST(c.max < 0.01);  // noise-free: the filter follows the motion exactly
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(the_base_pose_is_the_first_complete_frame_asked_for) {

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+// The causal filter stage: runs one JointEstimator per joint over each solved ActorPose, in
+// place, after the solve and before the host or the retargeter reads it. It honours the
+// solve's quality flags and re-seeds a joint after a gap, so it never drags a joint from a
+// stale value. Frame path: noexcept, no allocation, capacities from the topology.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include "kiip/core/status.hpp"
+#include "kiip/filter/estimator.hpp"
+#include "kiip/solve/pose.hpp"
+#include "kiip/topology/traits.hpp"
+
+namespace kiip::filter {
+
+/// When the filter forgets what it knew and starts again from the measurement.
+struct ReseedOptions {
+  /// A step between frames longer than this (frames lost, a paused stream), or time not
+  /// advancing (a new take, a looped file): every joint re-seeds.
+  double maxGapSeconds = 0.1;
+  /// A joint measured this far from where its estimator predicted it re-seeds: the state is
+  /// stale (a relabelled or teleported actor), dragging it over would smear the jump.
+  double jumpMm = 100.0;
+
+  [[nodiscard]] Status check() const noexcept {
+    if (!(maxGapSeconds > 0.0))
+      return {StatusCode::InvalidInput, "ReseedOptions: maxGapSeconds must be positive"};
+    if (!(jumpMm > 0.0))
+      return {StatusCode::InvalidInput, "ReseedOptions: jumpMm must be positive"};
+    return Status::ok();
+  }
+};
+
+/// A joint is filtered only when the solve calculated it from this frame and it is finite;
+/// anything else leaves the joint as the solve wrote it and its estimator unseeded.
+template <class S>
+[[nodiscard]] bool isMeasured(const JointState<S>& joint) noexcept {
+  return joint.quality == Quality::Calculated && joint.position.allFinite();
+}
+
+template <class S, class Topology, JointEstimator<S> Estimator>
+class JointFilter {
+ public:
+  using Options = typename Estimator::Options;
+  using Pose = ActorPose<S, Topology>;
+  static constexpr std::size_t jointCapacity = TopologyTraitsOf<Topology>::jointCapacity;
+
+  /// Invalid options make a filter that passes every pose through unchanged, with status()
+  /// saying why (a constructor cannot fail without exceptions).
+  explicit JointFilter(const Options& options = {}, const ReseedOptions& reseed = {}) noexcept
+      : options_(options), reseed_(reseed), status_(options.check()) {
+    if (status_) status_ = reseed.check();
+  }
+
+  [[nodiscard]] Status status() const noexcept { return status_; }
+  [[nodiscard]] const Options& options() const noexcept { return options_; }
+  [[nodiscard]] const ReseedOptions& reseedOptions() const noexcept { return reseed_; }
+
+  /// Forget every joint: the next pose is passed through and seeds the filter.
+  void reset() noexcept {
+    seeded_.fill(false);
+    has_time_ = false;
+  }
+
+  /// Filters `pose` in place. A measured joint (isMeasured) gets the estimate from this and
+  /// earlier frames only; every other joint is left as solved (NaN, not Calculated) and its
+  /// estimator re-seeds at its next measurement.
+  void apply(Pose& pose) noexcept {
+    if (!status_) return;
+    const double dt = has_time_ ? pose.time - last_time_ : 0.0;
+    if (!has_time_ || !(dt > 0.0) || dt > reseed_.maxGapSeconds) seeded_.fill(false);
+    has_time_ = true;
+    last_time_ = pose.time;
+    const double jump = reseed_.jumpMm * 1e-3;
+    for (std::size_t j = 0; j < jointCapacity; ++j) {
+      JointState<S>& joint = pose.joints[j];
+      if (!isMeasured(joint)) {
+        seeded_[j] = false;
+        continue;
+      }
+      if (seeded_[j]) {
+        const Vec3<S> predicted = estimators_[j].predict(static_cast<S>(dt), options_);
+        if (static_cast<double>((joint.position - predicted).norm()) <= jump) {
+          joint.position = estimators_[j].correct(joint.position, options_);
+          continue;
+        }
+        ++reseeds_;
+      }
+      estimators_[j].seed(joint.position, options_);
+      seeded_[j] = true;
+    }
+  }
+
+  /// Whether joint j holds a state (it was measured in the last pose and not re-seeded).
+  [[nodiscard]] bool seeded(std::size_t j) const noexcept { return seeded_[j]; }
+  /// Joints re-seeded because their measurement jumped (ReseedOptions::jumpMm).
+  [[nodiscard]] long jumpReseeds() const noexcept { return reseeds_; }
+  [[nodiscard]] const Estimator& estimator(std::size_t j) const noexcept { return estimators_[j]; }
+
+ private:
+  Options options_;
+  ReseedOptions reseed_;
+  Status status_;
+  std::array<Estimator, jointCapacity> estimators_{};
+  std::array<bool, jointCapacity> seeded_{};
+  double last_time_ = 0.0;
+  bool has_time_ = false;
+  long reseeds_ = 0;
+};
+
+}  // namespace kiip::filter
