@@ -442,7 +442,7 @@ BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_error_and_leaves_the_same_cell
       BOOST_TEST(c.empty == r.empty);  // nothing filled in, nothing dropped
       BOOST_TEST(c.compared == r.compared);
       if (file == "noisy.trc") BOOST_TEST(c.mean() < 0.9 * r.mean());
-      else BOOST_TEST(c.max < 0.01);  // noise-free: the filter follows the motion exactly
+      else BOOST_TEST(c.max < 5.0);  // noise-free: only the filter's lag, as in kiip_test_filter
     }
   }
 }

@@ -97,10 +97,9 @@ struct Lag {
 
 /// The fastest joint-frame of the whole noise-free take (gym and walk): in the 0.5 s around
 /// it, the filtered joint's error against the truth and its best-fit delay.
-Lag lagOnTheFastestMotion(const kiip::synth::ActorOptions& options) {
-  const auto take = kiip::test::solveActor<double>(options, true);
-  BOOST_TEST_REQUIRE(take.status.isOk());
-  const double rate = options.rate;
+template <class Filter>
+Lag lagOnTheFastestMotion(const kiip::test::SolvedTake<double>& take, Filter filter) {
+  const double rate = take.options.rate;
   Lag lag;
   std::size_t fastest = 0;
   for (std::size_t k = 1; k + 1 < take.truth.size(); ++k)
@@ -113,7 +112,6 @@ Lag lagOnTheFastestMotion(const kiip::synth::ActorOptions& options) {
       }
     }
   lag.time = static_cast<double>(fastest) / rate;
-  Causal filter;
   std::vector<Vec3d> output(take.poses.size());
   for (std::size_t k = 0; k < take.poses.size(); ++k) {
     Pose p = take.poses[k];
@@ -132,7 +130,7 @@ Lag lagOnTheFastestMotion(const kiip::synth::ActorOptions& options) {
   }
   lag.meanErrorMm = sum / static_cast<double>(end - begin);
   double best = 1e300;
-  for (double shift_ms = -20.0; shift_ms <= 40.0; shift_ms += 0.1) {
+  for (double shift_ms = -20.0; shift_ms <= 100.0; shift_ms += 0.1) {
     double squares = 0;
     for (std::size_t k = begin; k < end; ++k)
       squares += (output[k] - truthAt(take, lag.joint, static_cast<double>(k) - shift_ms * 1e-3 * rate))
@@ -183,19 +181,77 @@ BOOST_AUTO_TEST_CASE(dropout_and_occlusions_keep_their_coverage_and_lose_error) 
 }
 
 BOOST_AUTO_TEST_CASE(lag_on_the_fastest_motion_of_the_take) {
+  const auto say = [](const char* what, double rate, std::uint64_t seed, const Lag& lag) {
+    BOOST_TEST_MESSAGE("fastest motion, noise-free, " << rate << " Hz, seed " << seed << ": "
+                       << kiip::TopologyTraits<FullBody>::jointName(lag.joint) << " at "
+                       << lag.time << " s, " << lag.speed << " m/s; " << what << " delay "
+                       << lag.delayMs << " ms, error over the 0.5 s around it mean "
+                       << lag.meanErrorMm << " max " << lag.maxErrorMm << " mm");
+  };
   for (const double rate : {120.0, 240.0})
     for (const std::uint64_t seed : {1, 2, 3}) {
-      const Lag lag = lagOnTheFastestMotion({.seed = seed, .rate = rate});
-      BOOST_TEST_MESSAGE("fastest motion, noise-free, " << rate << " Hz, seed " << seed << ": "
-                         << kiip::TopologyTraits<FullBody>::jointName(lag.joint) << " at "
-                         << lag.time << " s, " << lag.speed << " m/s; causal filter delay "
-                         << lag.delayMs << " ms, error over the 0.5 s around it mean "
-                         << lag.meanErrorMm << " max " << lag.maxErrorMm << " mm");
+      const auto take = kiip::test::solveActor<double>({.seed = seed, .rate = rate}, true);
+      BOOST_TEST_REQUIRE(take.status.isOk());
+      const Lag lag = lagOnTheFastestMotion(take, Causal());
+      say("causal (CA Kalman)", rate, seed, lag);
+      say("CV Kalman", rate, seed, lagOnTheFastestMotion(take, Velocity()));
+      say("One-Euro", rate, seed, lagOnTheFastestMotion(take, OneEuro()));
       // A constant-acceleration model follows smooth motion with next to no delay: well
-      // under one frame, and a few mm at worst on the fastest hand.
+      // under one frame, and a few mm at worst on the fastest foot.
       BOOST_TEST(std::abs(lag.delayMs) < 1000.0 / rate);
       BOOST_TEST(lag.maxErrorMm < 5.0);
+      // The control: a plain 5 Hz first-order low-pass (One-Euro without its speed term)
+      // delays slow motion by 1 / (2 pi 5 Hz) = 32 ms (28.6 ms at 3 Hz); the same
+      // measurement must find that.
+      const Lag low_pass = lagOnTheFastestMotion(take, OneEuro({.minCutoffHz = 5.0, .beta = 0.0}));
+      say("control, a 5 Hz low-pass", rate, seed, low_pass);
+      BOOST_TEST(low_pass.delayMs > 20.0);
+      BOOST_TEST(low_pass.delayMs < 40.0);
     }
+}
+
+/// A joint at rest that starts moving at `speed` (a kink: the acceleration is a spike): the
+/// largest distance the output falls behind, as it is and as time at that speed, and how
+/// long until it is within 1 mm of the truth again.
+template <class Filter>
+void rampStart(const char* what, double rate, double speed, double& behind_mm, double& lag_ms,
+               double& settle_ms) {
+  Filter filter;
+  behind_mm = 0;
+  settle_ms = 0;
+  const int start = static_cast<int>(rate / 2);
+  for (int k = 0; k < static_cast<int>(rate); ++k) {
+    Pose p;
+    p.time = k / rate;
+    for (auto& joint : p.joints) {
+      joint.quality = Quality::Calculated;
+      joint.position = Vec3d(0.0, 1.0, 0.0);
+    }
+    const double truth = k > start ? speed * (k - start) / rate : 0.0;
+    p.joints[0].position.x() = truth;
+    filter.apply(p);
+    const double off = std::abs(p.joints[0].position.x() - truth);
+    behind_mm = std::max(behind_mm, off * 1e3);
+    if (off > 1e-3) settle_ms = 1000.0 * (k - start) / rate;
+  }
+  lag_ms = behind_mm / speed;
+  BOOST_TEST_MESSAGE("joint starting at " << speed << " m/s, " << rate << " Hz, " << what
+                     << ": at most " << behind_mm << " mm off (" << lag_ms
+                     << " ms at that speed), within 1 mm after " << settle_ms << " ms");
+}
+
+BOOST_AUTO_TEST_CASE(lag_when_a_joint_starts_moving_fast) {
+  for (const double rate : {120.0, 240.0}) {
+    double behind = 0, lag = 0, settle = 0, other_behind = 0, other_lag = 0, other_settle = 0;
+    rampStart<Causal>("causal (CA Kalman)", rate, 4.0, behind, lag, settle);
+    rampStart<Velocity>("CV Kalman", rate, 4.0, other_behind, other_lag, other_settle);
+    rampStart<OneEuro>("One-Euro", rate, 4.0, other_behind, other_lag, other_settle);
+    // 4 m/s is the fastest joint speed of the take; the filter trails by at most 2 frames'
+    // worth and has caught up within 0.1 s.
+    BOOST_TEST(lag <= 2 * 1000.0 / rate);
+    BOOST_TEST(settle <= 100.0);
+    BOOST_TEST(behind > 0.0);  // it is a filter: a kink is not followed exactly
+  }
 }
 
 BOOST_AUTO_TEST_CASE(step_response) {
