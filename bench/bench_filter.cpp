@@ -6,6 +6,7 @@
 
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/filter/causal.hpp>
+#include <kiip/filter/joint_filter.hpp>
 #include <kiip/filter/constant_velocity.hpp>
 #include <kiip/filter/one_euro.hpp>
 #include <kiip/rotation/rotation.hpp>

@@ -83,7 +83,7 @@ const char* const liveHelp =
     "  --up y|z                 the input's up axis (file: as kiip solve; OSC: default y)\n"
     "  --osc-units m|mm         units of OSC coordinates (default m)\n"
     "  --filter none|causal     none (default): the raw per-frame solve; causal: every joint\n"
-    "                           through a constant-acceleration Kalman filter of past frames\n"
+    "                           through constant-acceleration Kalman filters of past frames\n"
     "                           before it is retargeted and served (docs/accuracy.md)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"

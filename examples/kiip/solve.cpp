@@ -85,8 +85,9 @@ const char* const solveHelp =
     "  --up y|z                 the input's up axis (default: C3D from POINT:Y_SCREEN, z-up\n"
     "                           without it; TRC y-up)\n"
     "  --filter none|causal     none (default): the raw per-frame solve; causal: every joint\n"
-    "                           through a constant-acceleration Kalman filter that looks\n"
-    "                           only at past frames (docs/accuracy.md#causal-filter)\n"
+    "                           through constant-acceleration Kalman filters (the root\n"
+    "                           point, each joint relative to it) that look only at past\n"
+    "                           frames (docs/accuracy.md#causal-filter)\n"
     "  --character CHAR.bvh     retarget the solved actor (FullBody only) onto the character of this BVH\n"
     "                           file (its hierarchy, rest pose from the offsets) and write\n"
     "                           the character to --bvh (y-up, the character's units); the\n"
@@ -328,7 +329,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
   const std::size_t J = topology.jointCount;
   const ActorSolver<double, Topology, Rotation> solver(s.calibration);
   ActorPose<double, Topology> pose;
-  filter::CausalFilter<double, Topology> causal_filter;
+  filter::CausalFilter<double, Topology> causal_filter({}, {}, topology);
   FrameOf<Topology> frame;
   std::optional<JointsCsvWriter> csv;
   if (joints.value) {

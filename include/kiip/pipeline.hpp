@@ -126,7 +126,7 @@ class Kiip {
   /// The causal filter (kiip/filter/causal.hpp) on every solved pose before its limbs and
   /// joints are published and retargeted; off by default (the raw solve). Set-up, like
   /// setSolveOptions: options.check()'s status, or Busy once calibration has started.
-  Status setCausalFilter(bool on, const filter::ConstantAccelerationOptions& options = {}) {
+  Status setCausalFilter(bool on, const filter::CausalFilterOptions& options = {}) {
     if (!machine_.acceptsSetUp())
       return {StatusCode::Busy, "setCausalFilter: set the filter before calibrating"};
     return machine_.setCausalFilter(on, options);

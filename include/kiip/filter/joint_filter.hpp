@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The causal filter stage: runs one JointEstimator per joint over each solved ActorPose, in
-// place, after the solve and before the host or the retargeter reads it. It honours the
-// solve's quality flags and re-seeds a joint after a gap, so it never drags a joint from a
-// stale value. Frame path: noexcept, no allocation, capacities from the topology.
+// A causal filter of each joint's world position on its own: one JointEstimator per joint
+// over each solved ActorPose, in place, after the solve and before the host or the
+// retargeter reads it. It honours the solve's quality flags and re-seeds a joint after a
+// gap (reseed.hpp). Frame path: noexcept, no allocation, capacities from the topology.
 #pragma once
 
 #include <array>
@@ -11,35 +11,11 @@
 
 #include "kiip/core/status.hpp"
 #include "kiip/filter/estimator.hpp"
+#include "kiip/filter/reseed.hpp"
 #include "kiip/solve/pose.hpp"
 #include "kiip/topology/traits.hpp"
 
 namespace kiip::filter {
-
-/// When the filter forgets what it knew and starts again from the measurement.
-struct ReseedOptions {
-  /// A step between frames longer than this (frames lost, a paused stream), or time not
-  /// advancing (a new take, a looped file): every joint re-seeds.
-  double maxGapSeconds = 0.1;
-  /// A joint measured this far from where its estimator predicted it re-seeds: the state is
-  /// stale (a relabelled or teleported actor), dragging it over would smear the jump.
-  double jumpMm = 100.0;
-
-  [[nodiscard]] Status check() const noexcept {
-    if (!(maxGapSeconds > 0.0))
-      return {StatusCode::InvalidInput, "ReseedOptions: maxGapSeconds must be positive"};
-    if (!(jumpMm > 0.0))
-      return {StatusCode::InvalidInput, "ReseedOptions: jumpMm must be positive"};
-    return Status::ok();
-  }
-};
-
-/// A joint is filtered only when the solve calculated it from this frame and it is finite;
-/// anything else leaves the joint as the solve wrote it and its estimator unseeded.
-template <class S>
-[[nodiscard]] bool isMeasured(const JointState<S>& joint) noexcept {
-  return joint.quality == Quality::Calculated && joint.position.allFinite();
-}
 
 template <class S, class Topology, JointEstimator<S> Estimator>
 class JointFilter {
@@ -62,7 +38,7 @@ class JointFilter {
   /// Forget every joint: the next pose is passed through and seeds the filter.
   void reset() noexcept {
     seeded_.fill(false);
-    has_time_ = false;
+    clock_.reset();
   }
 
   /// Filters `pose` in place. A measured joint (isMeasured) gets the estimate from this and
@@ -70,10 +46,8 @@ class JointFilter {
   /// estimator re-seeds at its next measurement.
   void apply(Pose& pose) noexcept {
     if (!status_) return;
-    const double dt = has_time_ ? pose.time - last_time_ : 0.0;
-    if (!has_time_ || !(dt > 0.0) || dt > reseed_.maxGapSeconds) seeded_.fill(false);
-    has_time_ = true;
-    last_time_ = pose.time;
+    const double dt = clock_.step(pose.time, reseed_);
+    if (dt == 0.0) seeded_.fill(false);
     const double jump = reseed_.jumpMm * 1e-3;
     for (std::size_t j = 0; j < jointCapacity; ++j) {
       JointState<S>& joint = pose.joints[j];
@@ -106,8 +80,7 @@ class JointFilter {
   Status status_;
   std::array<Estimator, jointCapacity> estimators_{};
   std::array<bool, jointCapacity> seeded_{};
-  double last_time_ = 0.0;
-  bool has_time_ = false;
+  FrameClock clock_;
   long reseeds_ = 0;
 };
 

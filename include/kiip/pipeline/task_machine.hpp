@@ -133,12 +133,12 @@ class TaskMachine {
     solve_options_ = options;
     return Status::ok();
   }
-  Status setCausalFilter(bool on, const filter::ConstantAccelerationOptions& options) noexcept {
+  Status setCausalFilter(bool on, const filter::CausalFilterOptions& options) noexcept {
     if (const Status checked = options.check(); !checked) return checked;
     if (on)
-      filter_.emplace(options);
+      filter_options_ = options;
     else
-      filter_.reset();
+      filter_options_.reset();
     return Status::ok();
   }
 
@@ -236,7 +236,7 @@ class TaskMachine {
     if (requests & kUseCalibration) {
       calibration_ = pending_calibration_;
       solver_.emplace(calibration_, solve_options_);
-      if (filter_) filter_->reset();
+      makeFilter();
       character.build(calibration_, log);
       gym_processed_.store(true, std::memory_order_release);
       setTask(Task::ProcessMotion);
@@ -283,10 +283,18 @@ class TaskMachine {
         log.postText(LogLevel::Warning, warning);
     }
     solver_.emplace(calibration_, solve_options_);
-    if (filter_) filter_->reset();
+    makeFilter();
     character.build(calibration_, log);
     gym_processed_.store(true, std::memory_order_release);
     setTask(Task::ProcessMotion);
+  }
+
+  /// With the solver: a filter for the new calibration, nothing carried over from the last.
+  void makeFilter() noexcept {
+    if (filter_options_)
+      filter_.emplace(*filter_options_, filter::ReseedOptions{}, topology_);
+    else
+      filter_.reset();
   }
 
   template <class Log, class Outputs, class Character>
@@ -328,7 +336,8 @@ class TaskMachine {
   CalibrationType pending_calibration_{};
   Report report_{};
   std::optional<ActorSolver<Scalar, Topology, Rotation>> solver_;
-  std::optional<filter::CausalFilter<Scalar, Topology>> filter_;  ///< setCausalFilter(true)
+  std::optional<filter::CausalFilterOptions> filter_options_;  ///< setCausalFilter(true)
+  std::optional<filter::CausalFilter<Scalar, Topology>> filter_;
   ActorPose<Scalar, Topology> pose_{};
 };
 

@@ -430,7 +430,7 @@ BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_error_and_leaves_the_same_cell
       BOOST_TEST_REQUIRE(none.code == 0, none.err);
       BOOST_TEST_REQUIRE(causal.code == 0, causal.err);
       BOOST_TEST(!contains(raw.out, "filter:"));  // the raw solve's report is unchanged
-      BOOST_TEST(contains(causal.out, "  filter: causal, constant-acceleration Kalman on joint positions"));
+      BOOST_TEST(contains(causal.out, "  filter: causal, constant-acceleration Kalman on the root point and on each joint relative to it"));
       BOOST_TEST(contains(causal.out, "us per frame\n"));
       BOOST_TEST(slurp(at(stem + "_none.csv")) == slurp(at(stem + "_raw.csv")));  // none is the default
       const Csv truth = readCsv(at(stem + ".truth.csv"));

@@ -6,6 +6,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/filter/causal.hpp>
+#include <kiip/filter/joint_filter.hpp>
 #include <kiip/filter/constant_velocity.hpp>
 #include <kiip/filter/one_euro.hpp>
 #include <kiip/filter/pose_filter.hpp>
@@ -24,11 +25,12 @@ using kiip::Vec3d;
 using Pose = kiip::ActorPose<double, FullBody>;
 namespace kf = kiip::filter;
 using Causal = kf::CausalFilter<double, FullBody>;
+using World = kf::JointFilter<double, FullBody, kf::ConstantAcceleration<double>>;
 using Velocity = kf::JointFilter<double, FullBody, kf::ConstantVelocity<double>>;
 using OneEuro = kf::JointFilter<double, FullBody, kf::OneEuro<double>>;
 
 struct Row {
-  double raw = 0, causal = 0, velocity = 0, oneEuro = 0;
+  double raw = 0, causal = 0, world = 0, velocity = 0, oneEuro = 0;
 };
 
 Row measureWalk(const kiip::synth::ActorOptions& options) {
@@ -36,10 +38,12 @@ Row measureWalk(const kiip::synth::ActorOptions& options) {
   BOOST_TEST_REQUIRE(take.status.isOk());
   kf::NoFilter none;
   Causal causal;
+  World world;
   Velocity velocity;
   OneEuro one_euro;
   return {kiip::test::measure(take, none).meanMm, kiip::test::measure(take, causal).meanMm,
-          kiip::test::measure(take, velocity).meanMm, kiip::test::measure(take, one_euro).meanMm};
+          kiip::test::measure(take, world).meanMm, kiip::test::measure(take, velocity).meanMm,
+          kiip::test::measure(take, one_euro).meanMm};
 }
 
 /// Seeds 1-4 at heights 1.5, 1.75 and 2 m (the proportions scale with the height), 1 mm
@@ -51,24 +55,28 @@ Row walkAcrossActors(double rate, Row& worst) {
     for (const double height : {1.5, 1.75, 2.0}) {
       const Row r = measureWalk({.seed = seed, .height = height, .rate = rate, .noiseMm = 1.0});
       BOOST_TEST_MESSAGE("walk " << rate << " Hz, 1 mm noise, seed " << seed << ", " << height
-                                 << " m: raw " << r.raw << ", causal (CA Kalman) " << r.causal
+                                 << " m: raw " << r.raw << ", causal (root-relative CA Kalman) "
+                                 << r.causal << ", CA Kalman on world positions " << r.world
                                  << ", CV Kalman " << r.velocity << ", One-Euro " << r.oneEuro
                                  << " mm mean");
       // On every actor the filter must help, and the default must beat the other candidates.
       BOOST_TEST(r.causal < r.raw);
+      BOOST_TEST(r.causal <= r.world);
       BOOST_TEST(r.causal <= r.velocity);
       BOOST_TEST(r.causal <= r.oneEuro);
       sum.raw += r.raw;
       sum.causal += r.causal;
+      sum.world += r.world;
       sum.velocity += r.velocity;
       sum.oneEuro += r.oneEuro;
       worst.raw = std::max(worst.raw, r.raw);
       worst.causal = std::max(worst.causal, r.causal);
+      worst.world = std::max(worst.world, r.world);
       worst.velocity = std::max(worst.velocity, r.velocity);
       worst.oneEuro = std::max(worst.oneEuro, r.oneEuro);
       ++n;
     }
-  return {sum.raw / n, sum.causal / n, sum.velocity / n, sum.oneEuro / n};
+  return {sum.raw / n, sum.causal / n, sum.world / n, sum.velocity / n, sum.oneEuro / n};
 }
 
 /// Truth of joint j at a time between frames (Catmull-Rom through the neighbouring frames:
@@ -152,13 +160,15 @@ BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_walk_error_across_seeds_and_he
   for (const auto& [rate, r, w] : {std::tuple{120, at120, worst120}, std::tuple{240, at240, worst240}})
     BOOST_TEST_MESSAGE("walk at " << rate << " Hz, 1 mm noise, seeds 1-4 x 1.5/1.75/2 m, mean (worst actor): raw "
                                   << r.raw << " (" << w.raw << "), causal " << r.causal << " ("
-                                  << w.causal << "), CV Kalman " << r.velocity << " (" << w.velocity
+                                  << w.causal << "), CA Kalman on world positions " << r.world << " ("
+                                  << w.world << "), CV Kalman " << r.velocity << " (" << w.velocity
                                   << "), One-Euro " << r.oneEuro << " (" << w.oneEuro << ") mm");
-  // The 0.8 mm holds at 240 Hz on every actor; at 120 Hz it is not reached (about
-  // 0.82 mm, docs/accuracy.md#causal-filter): there it must still take off 12 %.
+  // The 0.8 mm: at 240 Hz on every actor, at 120 Hz on average over the actors
+  // (not on every one: docs/accuracy.md#causal-filter).
   BOOST_TEST(worst240.causal <= 0.8);
-  BOOST_TEST(at120.causal <= 0.88 * at120.raw);
-  BOOST_TEST(at240.causal <= 0.8 * at240.raw);
+  BOOST_TEST(at120.causal <= 0.8);
+  BOOST_TEST(at120.causal <= 0.85 * at120.raw);
+  BOOST_TEST(at240.causal <= 0.75 * at240.raw);
 }
 
 BOOST_AUTO_TEST_CASE(dropout_and_occlusions_keep_their_coverage_and_lose_error) {
@@ -193,7 +203,8 @@ BOOST_AUTO_TEST_CASE(lag_on_the_fastest_motion_of_the_take) {
       const auto take = kiip::test::solveActor<double>({.seed = seed, .rate = rate}, true);
       BOOST_TEST_REQUIRE(take.status.isOk());
       const Lag lag = lagOnTheFastestMotion(take, Causal());
-      say("causal (CA Kalman)", rate, seed, lag);
+      say("causal (root-relative CA Kalman)", rate, seed, lag);
+      say("CA Kalman on world positions", rate, seed, lagOnTheFastestMotion(take, World()));
       say("CV Kalman", rate, seed, lagOnTheFastestMotion(take, Velocity()));
       say("One-Euro", rate, seed, lagOnTheFastestMotion(take, OneEuro()));
       // A constant-acceleration model follows smooth motion with next to no delay: well
@@ -210,7 +221,7 @@ BOOST_AUTO_TEST_CASE(lag_on_the_fastest_motion_of_the_take) {
     }
 }
 
-/// A joint at rest that starts moving at `speed` (a kink: the acceleration is a spike): the
+/// A joint (the left wrist, not one of the root point's) at rest that starts moving at `speed` (a kink: the acceleration is a spike): the
 /// largest distance the output falls behind, as it is and as time at that speed, and how
 /// long until it is within 1 mm of the truth again.
 template <class Filter>
@@ -228,9 +239,9 @@ void rampStart(const char* what, double rate, double speed, double& behind_mm, d
       joint.position = Vec3d(0.0, 1.0, 0.0);
     }
     const double truth = k > start ? speed * (k - start) / rate : 0.0;
-    p.joints[0].position.x() = truth;
+    p.joints[5].position.x() = truth;
     filter.apply(p);
-    const double off = std::abs(p.joints[0].position.x() - truth);
+    const double off = std::abs(p.joints[5].position.x() - truth);
     behind_mm = std::max(behind_mm, off * 1e3);
     if (off > 1e-3) settle_ms = 1000.0 * (k - start) / rate;
   }
@@ -243,7 +254,8 @@ void rampStart(const char* what, double rate, double speed, double& behind_mm, d
 BOOST_AUTO_TEST_CASE(lag_when_a_joint_starts_moving_fast) {
   for (const double rate : {120.0, 240.0}) {
     double behind = 0, lag = 0, settle = 0, other_behind = 0, other_lag = 0, other_settle = 0;
-    rampStart<Causal>("causal (CA Kalman)", rate, 4.0, behind, lag, settle);
+    rampStart<Causal>("causal (root-relative CA Kalman)", rate, 4.0, behind, lag, settle);
+    rampStart<World>("CA Kalman on world positions", rate, 4.0, other_behind, other_lag, other_settle);
     rampStart<Velocity>("CV Kalman", rate, 4.0, other_behind, other_lag, other_settle);
     rampStart<OneEuro>("One-Euro", rate, 4.0, other_behind, other_lag, other_settle);
     // 4 m/s is the fastest joint speed of the take; the filter trails by at most 2 frames'
@@ -257,7 +269,7 @@ BOOST_AUTO_TEST_CASE(lag_when_a_joint_starts_moving_fast) {
 BOOST_AUTO_TEST_CASE(step_response) {
   for (const double rate : {120.0, 240.0}) {
     Causal filter;
-    const double step = 0.05;  // 5 cm: below ReseedOptions::jumpMm, so it is filtered
+    const double step = 0.05;  // 5 cm of the left wrist: below ReseedOptions::jumpMm, so filtered
     int to90 = -1;
     double overshoot = 0;
     for (int k = 0; k < static_cast<int>(rate); ++k) {
@@ -268,9 +280,9 @@ BOOST_AUTO_TEST_CASE(step_response) {
         joint.position = Vec3d(0.0, 1.0, 0.0);
       }
       const int at = static_cast<int>(rate / 2);
-      if (k >= at) p.joints[0].position.x() += step;
+      if (k >= at) p.joints[5].position.x() += step;
       filter.apply(p);
-      const double x = p.joints[0].position.x();
+      const double x = p.joints[5].position.x();
       if (k >= at && to90 < 0 && x >= 0.9 * step) to90 = k - at;
       overshoot = std::max(overshoot, x - step);
     }

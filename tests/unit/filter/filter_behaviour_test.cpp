@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/filter/causal.hpp>
+#include <kiip/filter/joint_filter.hpp>
 #include <kiip/filter/constant_velocity.hpp>
 #include <kiip/filter/one_euro.hpp>
 #include <kiip/filter/pose_filter.hpp>
@@ -25,10 +26,11 @@ using kiip::Quality;
 using Pose = kiip::ActorPose<double, FullBody>;
 namespace kf = kiip::filter;
 
-using Estimators = std::tuple<kf::ConstantAcceleration<double>, kf::ConstantVelocity<double>,
-                              kf::OneEuro<double>>;
 template <class E>
 using FilterOf = kf::JointFilter<double, FullBody, E>;
+/// The default and every candidate it was measured against.
+using Filters = std::tuple<kf::CausalFilter<double, FullBody>, FilterOf<kf::ConstantAcceleration<double>>,
+                           FilterOf<kf::ConstantVelocity<double>>, FilterOf<kf::OneEuro<double>>>;
 
 static_assert(kf::JointEstimator<kf::ConstantAcceleration<float>, float>);
 static_assert(kf::JointEstimator<kf::ConstantVelocity<float>, float>);
@@ -66,8 +68,8 @@ constexpr double not_a_number = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE_TEMPLATE(output_at_a_frame_does_not_change_when_later_frames_change, E,
-                              Estimators) {
+BOOST_AUTO_TEST_CASE_TEMPLATE(output_at_a_frame_does_not_change_when_later_frames_change, F,
+                              Filters) {
   const auto& take = walk();
   BOOST_TEST_REQUIRE(take.status.isOk());
   const std::size_t t = 150;
@@ -77,7 +79,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(output_at_a_frame_does_not_change_when_later_frame
     for (std::size_t j = 0; j < 16; ++j) changed[k].joints[j].position += kiip::Vec3d(0.03, -0.02, 0.01);
   changed[t + 1].joints[3].quality = Quality::NotCalculated;
   changed[t + 2].joints[5].position.x() = not_a_number;
-  FilterOf<E> a, b;
+  F a, b;
   const auto original = filtered(take.poses, a);
   const auto altered = filtered(changed, b);
   for (std::size_t k = 0; k <= t; ++k) BOOST_TEST_REQUIRE(samePose(original[k], altered[k]), "frame " << k);
@@ -86,9 +88,9 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(output_at_a_frame_does_not_change_when_later_frame
   BOOST_TEST(!samePose(original[t + 10], altered[t + 10]));
 }
 
-BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates, E, Estimators) {
+BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates, F, Filters) {
   const auto& take = walk();
-  FilterOf<E> filter;
+  F filter;
   std::vector<Pose> poses = take.poses;  // allocated before counting
   poses[40].joints[2].quality = Quality::NotCalculated;
   const kiip::test::AllocationCounter counter;
@@ -98,17 +100,20 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates, E, Estimators) {
   if constexpr (kiip::test::allocationsCounted) BOOST_TEST(counter.count() == 0);
 }
 
-BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_not_calculated_passes_through_and_reseeds_after_the_gap, E,
-                              Estimators) {
+BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_not_calculated_passes_through_and_reseeds_after_the_gap, F,
+                              Filters) {
   const auto& take = walk();
   std::vector<Pose> poses = take.poses;
   const std::size_t joint = 5;  // wrist_l
-  const std::size_t gap_begin = 100, gap_end = 136;  // 0.3 s
+  const std::size_t gap_begin = 250, gap_end = 286;  // 0.3 s, walking
   for (std::size_t k = gap_begin; k < gap_end; ++k) {
     poses[k].joints[joint].quality = k % 2 == 0 ? Quality::NotCalculated : Quality::Impossible;
     poses[k].joints[joint].position.setConstant(not_a_number);
   }
-  FilterOf<E> filter;
+  // The wrist moves on during the gap: a filter that carried its old state over would
+  // land far from the measurement after it.
+  BOOST_TEST_REQUIRE((take.truth[gap_end][joint] - take.truth[gap_begin - 1][joint]).norm() > 0.05);
+  F filter({}, {.jumpMm = 1e6});  // no jump test: only the gap may re-seed it
   for (std::size_t k = 0; k < poses.size(); ++k) {
     Pose p = poses[k];
     filter.apply(p);
@@ -119,8 +124,9 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_not_calculated_passes_through_and_reseeds_
       BOOST_TEST(p.joints[4].position.allFinite());  // its neighbours are still filtered
     }
     if (k == gap_end) {
-      // The first frame after the gap is the measurement itself: nothing stale pulls it.
-      BOOST_TEST(p.joints[joint].position == poses[k].joints[joint].position);
+      // The first frame after the gap is the measurement (on the filtered root point, for a
+      // root-relative filter): nothing stale pulls it.
+      BOOST_TEST((p.joints[joint].position - poses[k].joints[joint].position).norm() < 2e-3);
       BOOST_TEST(filter.seeded(joint));
     }
     if (k == gap_end + 1) BOOST_TEST(p.joints[joint].position != poses[k].joints[joint].position);
@@ -128,22 +134,22 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_not_calculated_passes_through_and_reseeds_
 }
 
 BOOST_AUTO_TEST_CASE_TEMPLATE(a_calculated_joint_with_nan_is_left_alone_and_does_not_poison_later_frames,
-                              E, Estimators) {
+                              F, Filters) {
   const auto& take = walk();
   std::vector<Pose> poses = take.poses;
   poses[60].joints[7].position.y() = not_a_number;  // flagged Calculated, but not a number
-  FilterOf<E> filter;
+  F filter;
   const auto out = filtered(poses, filter);
   BOOST_TEST(std::isnan(out[60].joints[7].position.y()));
-  BOOST_TEST(out[61].joints[7].position == poses[61].joints[7].position);  // re-seeded
+  BOOST_TEST((out[61].joints[7].position - poses[61].joints[7].position).norm() < 2e-3);  // re-seeded
   for (std::size_t k = 61; k < out.size(); ++k) BOOST_TEST_REQUIRE(out[k].joints[7].position.allFinite());
 }
 
-BOOST_AUTO_TEST_CASE_TEMPLATE(reset_time_going_back_and_long_steps_reseed_every_joint, E, Estimators) {
+BOOST_AUTO_TEST_CASE_TEMPLATE(reset_time_going_back_and_long_steps_reseed_every_joint, F, Filters) {
   const auto& take = walk();
   const std::size_t k = 120;
   const auto reseeds_at = [&](auto mutate) {
-    FilterOf<E> filter;
+    F filter;
     for (std::size_t i = 0; i < k; ++i) {
       Pose p = take.poses[i];
       filter.apply(p);
@@ -163,21 +169,21 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(reset_time_going_back_and_long_steps_reseed_every_
   BOOST_TEST(!reseeds_at([](auto&, Pose&) {}));                   // the control
 }
 
-BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_that_jumps_further_than_the_threshold_reseeds, E, Estimators) {
+BOOST_AUTO_TEST_CASE_TEMPLATE(a_joint_that_jumps_further_than_the_threshold_reseeds, F, Filters) {
   const auto& take = walk();
   std::vector<Pose> poses = take.poses;
   for (std::size_t k = 90; k < poses.size(); ++k) poses[k].joints[11].position.x() += 0.5;  // 50 cm
   for (std::size_t k = 90; k < poses.size(); ++k) poses[k].joints[12].position.x() += 0.05;  // 5 cm
-  FilterOf<E> filter;
+  F filter;
   const auto out = filtered(poses, filter);
   BOOST_TEST(filter.jumpReseeds() == 1);
-  BOOST_TEST(out[90].joints[11].position == poses[90].joints[11].position);
+  BOOST_TEST((out[90].joints[11].position - poses[90].joints[11].position).norm() < 2e-3);
   BOOST_TEST(out[90].joints[12].position != poses[90].joints[12].position);  // followed, not re-seeded
 }
 
 BOOST_AUTO_TEST_CASE(options_out_of_range_are_refused_and_the_filter_passes_poses_through) {
   const auto& take = walk();
-  const kf::CausalFilter<double, FullBody> bad_jerk({.jerkNoise = -1.0});
+  const kf::CausalFilter<double, FullBody> bad_jerk({.relative = {.jerkNoise = -1.0}});
   BOOST_TEST(!bad_jerk.status().isOk());
   BOOST_TEST(std::string(bad_jerk.status().reason()).find("jerkNoise") != std::string::npos);
   const kf::CausalFilter<double, FullBody> bad_gap({}, {.maxGapSeconds = 0.0});
@@ -188,7 +194,8 @@ BOOST_AUTO_TEST_CASE(options_out_of_range_are_refused_and_the_filter_passes_pose
   BOOST_TEST(!bad_sigma.status().isOk());
   const kf::CausalFilter<double, FullBody> defaults;
   BOOST_TEST(defaults.status().isOk());
-  kf::CausalFilter<double, FullBody> filter({.jerkNoise = -1.0});
+  BOOST_TEST(defaults.rootJointCount() == 3U);  // waist and hips: the lower torso's joints
+  kf::CausalFilter<double, FullBody> filter({.root = {.measurementMm = -1.0}});
   const auto out = filtered(take.poses, filter);
   for (std::size_t k = 0; k < out.size(); ++k) BOOST_TEST_REQUIRE(samePose(out[k], take.poses[k]));
 }

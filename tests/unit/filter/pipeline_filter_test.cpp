@@ -60,7 +60,7 @@ BOOST_AUTO_TEST_CASE(the_pipeline_publishes_filtered_joints_when_asked) {
   Pipeline raw{ActorReader(noisyActor())};
   Pipeline filtered{ActorReader(noisyActor())};
   BOOST_TEST_REQUIRE(filtered.setCausalFilter(true).isOk());
-  const kiip::Status refused = filtered.setCausalFilter(true, {.measurementMm = -1.0});
+  const kiip::Status refused = filtered.setCausalFilter(true, {.relative = {.measurementMm = -1.0}});
   BOOST_TEST(refused.code() == kiip::StatusCode::InvalidInput);  // and the filter stays on
   calibrate(raw);
   calibrate(filtered);
