@@ -67,10 +67,10 @@ void BM_Solve(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-template <class Estimator>
+template <class Filter>
 void BM_Filter(benchmark::State& state) {
   const Scene& s = scene();
-  kiip::filter::JointFilter<double, kiip::FullBody, Estimator> filter;
+  Filter filter;
   Pose pose;
   std::size_t k = 0;
   for (auto _ : state) {
@@ -99,10 +99,14 @@ void BM_CopyPose(benchmark::State& state) {
 BENCHMARK(BM_Solve<false>)->Name("solve/full_body/double/svd/unfiltered");
 BENCHMARK(BM_Solve<true>)->Name("solve/full_body/double/svd/causal_filter");
 BENCHMARK(BM_CopyPose)->Name("filter/full_body/double/copy_pose_only");
-BENCHMARK(BM_Filter<kiip::filter::ConstantAcceleration<double>>)
-    ->Name("filter/full_body/double/constant_acceleration");
-BENCHMARK(BM_Filter<kiip::filter::ConstantVelocity<double>>)
-    ->Name("filter/full_body/double/constant_velocity");
-BENCHMARK(BM_Filter<kiip::filter::OneEuro<double>>)->Name("filter/full_body/double/one_euro");
+template <class Estimator>
+using World = kiip::filter::JointFilter<double, kiip::FullBody, Estimator>;
+BENCHMARK(BM_Filter<kiip::filter::CausalFilter<double, kiip::FullBody>>)
+    ->Name("filter/full_body/double/causal_root_relative");
+BENCHMARK(BM_Filter<World<kiip::filter::ConstantAcceleration<double>>>)
+    ->Name("filter/full_body/double/constant_acceleration_world");
+BENCHMARK(BM_Filter<World<kiip::filter::ConstantVelocity<double>>>)
+    ->Name("filter/full_body/double/constant_velocity_world");
+BENCHMARK(BM_Filter<World<kiip::filter::OneEuro<double>>>)->Name("filter/full_body/double/one_euro_world");
 
 BENCHMARK_MAIN();
