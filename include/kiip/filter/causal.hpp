@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The documented default causal filter (`kiip solve --filter causal`, `kiip live --filter
-// causal`, Kiip<>::setCausalFilter): constant-acceleration Kalman filters on the body's root
-// point and on every joint relative to it, chosen over One-Euro, a constant-velocity Kalman
-// filter and constant-acceleration ones on world positions by docs/accuracy.md#causal-filter.
+// The documented default causal filter (`--filter causal`, Kiip<>::setCausalFilter):
+// root-relative constant-acceleration Kalman filters, the winner of the candidates measured
+// in docs/accuracy.md#causal-filter, with the options that won.
 #pragma once
 
 #include <string_view>

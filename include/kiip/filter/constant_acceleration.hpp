@@ -1,9 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Constant-acceleration Kalman filter of one joint position: position, velocity and
-// acceleration per axis, driven by white jerk noise, corrected by each frame's solved joint.
-// It follows accelerating limbs (a swinging hand, a foot leaving the floor) without the lag
-// a constant-velocity model has there. A JointEstimator for JointFilter (joint_filter.hpp);
-// causal.hpp makes it the default causal filter.
+// Constant-acceleration Kalman filter of one point (position, velocity, acceleration per
+// axis, white jerk noise): follows accelerating limbs without the lag of a constant-velocity
+// model. A JointEstimator (estimator.hpp); the estimator of the default causal filter.
 #pragma once
 
 #include <cmath>

@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Constant-velocity Kalman filter of one joint position: position and velocity per axis,
-// driven by white acceleration noise, corrected by each frame's solved joint. Its steady
-// state follows a joint moving at constant speed without lag; only acceleration lags.
-// A JointEstimator for JointFilter (joint_filter.hpp).
+// Constant-velocity Kalman filter of one point (position and velocity per axis, white
+// acceleration noise): follows steady motion without lag, lags only under acceleration.
+// A JointEstimator (estimator.hpp).
 #pragma once
 
 #include <cmath>

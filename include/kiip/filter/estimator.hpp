@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The per-joint estimator policy of the causal filter (joint_filter.hpp): what one joint's
-// filter must offer so that JointFilter can run it over a pose, re-seed it after gaps and
-// jumps, and keep the frame path free of allocation. One-Euro and the constant-velocity
-// Kalman filter are the two shipped (one_euro.hpp, constant_velocity.hpp).
+// The per-joint estimator policy of the causal filters (joint_filter.hpp, root_relative.hpp):
+// what one point's filter must offer to be run over a pose, re-seeded after gaps and jumps,
+// allocation-free. Shipped: constant_acceleration.hpp, constant_velocity.hpp, one_euro.hpp.
 #pragma once
 
 #include <concepts>

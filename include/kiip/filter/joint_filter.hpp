@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A causal filter of each joint's world position on its own: one JointEstimator per joint
-// over each solved ActorPose, in place, after the solve and before the host or the
-// retargeter reads it. It honours the solve's quality flags and re-seeds a joint after a
-// gap (reseed.hpp). Frame path: noexcept, no allocation, capacities from the topology.
+// over each solved ActorPose, in place, honouring the quality flags and re-seeding after gaps
+// (reseed.hpp). Frame path: noexcept, no allocation, capacities from the topology.
 #pragma once
 
 #include <array>

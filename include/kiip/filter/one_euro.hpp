@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// One-Euro filter of one joint position (Casiez, Roussel and Vogel, CHI 2012): a first-order
-// low-pass whose cutoff rises with the filtered speed, so a still joint is smoothed hard and
-// a fast one follows with little lag. A JointEstimator for JointFilter (joint_filter.hpp).
+// One-Euro filter of one point (Casiez, Roussel and Vogel, CHI 2012): a first-order low-pass
+// whose cutoff rises with the filtered speed, so a still joint is smoothed hard and a fast
+// one follows with little lag. A JointEstimator (estimator.hpp).
 #pragma once
 
 #include <cmath>

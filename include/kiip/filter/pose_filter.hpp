@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // What the pipeline and the tools need of a filter between the solve and the host: a
 // PoseFilter filters a solved pose in place and can be reset. NoFilter, the raw solve, is
-// the default everywhere; JointFilter (joint_filter.hpp) is the causal one.
+// the default everywhere; CausalFilter (causal.hpp) the documented causal one.
 #pragma once
 
 #include <concepts>

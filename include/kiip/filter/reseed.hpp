@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// When a causal filter (joint_filter.hpp, root_relative.hpp) must forget what it knew and
-// start again from the measurement: a joint the solve did not calculate, a gap between
-// frames, time not advancing, a measurement far from the prediction.
+// When a causal filter (joint_filter.hpp, root_relative.hpp) forgets what it knew and starts
+// again from the measurement: a joint not calculated, a gap between frames, time not
+// advancing, a measurement far from its prediction.
 #pragma once
 
 #include "kiip/core/limb_state.hpp"

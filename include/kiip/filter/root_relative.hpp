@@ -1,9 +1,7 @@
 // SPDX-License-Identifier: MIT
-// A causal filter that splits each pose into the body's root point (the centroid of the
-// root limb's joints) and every joint relative to it, and filters the two apart: the
-// travel, turns and bob of the whole body stay out of the joints' own motion models. Same
-// contract as JointFilter (joint_filter.hpp): quality flags honoured, re-seeding
-// (reseed.hpp), no look-ahead, no allocation, capacities from the topology.
+// A causal filter of the body's root point (the root limb's joint centroid) and of every joint
+// relative to it, so the whole body's travel, turns and bob stay out of the joints' motion
+// models. JointFilter's contract: flags honoured, re-seeding, no look-ahead, no allocation.
 #pragma once
 
 #include <array>
