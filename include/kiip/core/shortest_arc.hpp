@@ -29,8 +29,10 @@ template <class S>
     q.w() = s * S(0.5);
     return q;
   }
-  q.w() = S(0.5) * (v0 + v1).squaredNorm();  // = 1 + c, accurate where the two nearly cancel
-  q.vec() = cross;
+  // 1 + c, accurate where the two nearly cancel. The cross product's rounding is as large as
+  // the product itself there; only its part along v0 moves the image of v0, so it goes.
+  q.w() = S(0.5) * (v0 + v1).squaredNorm();
+  q.vec() = cross - cross.dot(v0) * v0;
   const S norm = q.norm();
   if (norm > S(0)) {
     q.coeffs() /= norm;
