@@ -16,6 +16,7 @@
 #include <kiip/io/absent_markers.hpp>
 
 #include "real_capture_support.hpp"
+#include "real_capture_topologies.hpp"
 
 namespace {
 
@@ -24,21 +25,19 @@ using kiip::JointSpec;
 using kiip::LimbSpec;
 using kiip::Vec3d;
 using kiip::test::Take;
+using kiip::test::AmassLegs;
+using kiip::test::BtkHips;
+using kiip::test::HybridLegs;
+using kiip::test::QualisysRightLeg;
+using kiip::test::amassLabels;
+using kiip::test::btkLabels;
+using kiip::test::hybridLabels;
+using kiip::test::qualisysLabels;
 using kiip::test::meanDistanceMm;
 template <class T>
 using TopologyTraitsOf = kiip::TopologyTraits<T>;
 
 // --- btkdata: FunctionalLHip -> FunctionalWalk ----------------------------------------
-struct BtkHips {
-  static constexpr std::array limbs{LimbSpec{"pelvis", 4}, LimbSpec{"thigh_l", 5},
-                                    LimbSpec{"thigh_r", 5}};
-  static constexpr std::array joints{JointSpec{"hip_l", "pelvis", "thigh_l"},
-                                     JointSpec{"hip_r", "pelvis", "thigh_r"}};
-};
-const std::array<std::vector<std::string>, 3> btkLabels{
-    std::vector<std::string>{"LASI", "RASI", "LPSI", "RPSI"},
-    {"LF01", "LF02", "LF03", "LF04", "LF05"},
-    {"RF01", "RF02", "RF03", "RF04", "RF05"}};
 
 std::vector<Vec3d> referenceTrack(const Take<BtkHips>& take, const std::string& label) {
   std::vector<Vec3d> out;
@@ -138,7 +137,6 @@ BOOST_AUTO_TEST_CASE(btk_left_hip_from_its_functional_trial_matches_the_upstream
   BOOST_TEST(!c.report.joints[0].hinge);
 }
 
-
 BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
   const std::string folder = "biobuddy/lower_limb_calibration/";
   Session<BiobuddyLegs> s;
@@ -208,16 +206,6 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
 }
 
 // --- biobuddy functional_trials (Qualisys, 3-marker clusters) --------------------------
-struct QualisysRightLeg {
-  static constexpr std::array limbs{LimbSpec{"pelvis", 4}, LimbSpec{"thigh_r", 3},
-                                    LimbSpec{"shank_r", 3}};
-  static constexpr std::array joints{JointSpec{"hip_r", "pelvis", "thigh_r"},
-                                     JointSpec{"knee_r", "thigh_r", "shank_r"}};
-};
-const std::array<std::vector<std::string>, 3> qualisysLabels{
-    std::vector<std::string>{"LASIS", "RASIS", "LPSIS", "RPSIS"},
-    {"RTHI1", "RTHI2", "RTHI3"},
-    {"RLEG1", "RLEG2", "RLEG3"}};
 
 BOOST_AUTO_TEST_CASE(qualisys_knee_is_a_hinge_bound_to_its_epicondyles_in_both_halves) {
   const Take<QualisysRightLeg> anat("biobuddy/anat_pose_ECH.c3d", qualisysLabels);
@@ -290,23 +278,6 @@ BOOST_AUTO_TEST_CASE(frames_with_swapped_or_jumping_markers_are_rejected_and_cou
 }
 
 // --- c3d.org sample_26: rigid plates, a static trial, a walk without a ROM trial --------
-struct HybridLegs {
-  static constexpr std::array limbs{
-      LimbSpec{"pelvis", 3},  LimbSpec{"thigh_r", 4}, LimbSpec{"shank_r", 4}, LimbSpec{"foot_r", 3},
-      LimbSpec{"thigh_l", 4}, LimbSpec{"shank_l", 4}, LimbSpec{"foot_l", 3}};
-  static constexpr std::array joints{
-      JointSpec{"hip_r", "pelvis", "thigh_r"},   JointSpec{"knee_r", "thigh_r", "shank_r"},
-      JointSpec{"ankle_r", "shank_r", "foot_r"}, JointSpec{"hip_l", "pelvis", "thigh_l"},
-      JointSpec{"knee_l", "thigh_l", "shank_l"}, JointSpec{"ankle_l", "shank_l", "foot_l"}};
-};
-const std::array<std::vector<std::string>, 7> hybridLabels{
-    std::vector<std::string>{"R_ASIS", "L_ASIS", "SACRUM"},
-    {"R_THIGH_1", "R_THIGH_2", "R_THIGH_3", "R_THIGH_4"},
-    {"R_SHANK_1", "R_SHANK_2", "R_SHANK_3", "R_SHANK_4"},
-    {"R_HEEL", "R_MT_1", "R_MT_5"},
-    {"L_THIGH_1", "L_THIGH_2", "L_THIGH_3", "L_THIGH_4"},
-    {"L_SHANK_1", "L_SHANK_2", "L_SHANK_3", "L_SHANK_4"},
-    {"L_HEEL", "L_MT_1", "L_MT_5"}};
 
 BOOST_AUTO_TEST_CASE(sample_26_plates_from_the_static_trial_tracked_through_the_walk) {
   const Take<HybridLegs> standing("c3d-org/sample_26/Standing_Hybrid_1.c3d", hybridLabels);
@@ -349,16 +320,6 @@ BOOST_AUTO_TEST_CASE(sample_26_plates_from_the_static_trial_tracked_through_the_
 }
 
 // --- c3d.org sample_01: skin clusters PV, TH, SK, FT in a gait trial -------------------
-struct AmassLegs {
-  static constexpr std::array limbs{
-      LimbSpec{"pelvis", 4},  LimbSpec{"thigh_r", 4}, LimbSpec{"shank_r", 4}, LimbSpec{"foot_r", 3},
-      LimbSpec{"thigh_l", 4}, LimbSpec{"shank_l", 4}, LimbSpec{"foot_l", 3}};
-  static constexpr std::array joints = HybridLegs::joints;
-};
-const std::array<std::vector<std::string>, 7> amassLabels{
-    std::vector<std::string>{"PV1", "PV2", "PV3", "pv4"},
-    {"RTH1", "RTH2", "RTH3", "RTH4"}, {"RSK1", "RSK2", "RSK3", "RSK4"}, {"RFT1", "RFT2", "RFT3"},
-    {"LTH1", "LTH2", "LTH3", "LTH4"}, {"LSK1", "LSK2", "LSK3", "LSK4"}, {"LFT1", "LFT2", "LFT3"}};
 
 BOOST_AUTO_TEST_CASE(sample_01_gait_calibrates_what_its_motion_allows) {
   const Take<AmassLegs> gait("c3d-org/sample_01/Eb015pr.c3d", amassLabels);
