@@ -779,6 +779,35 @@ struct Server::Impl {
     }
   }
 
+  // The publisher wakes on a 100 us asio timer (a timerfd: microsecond wake-ups) to take
+  // frames off the solve thread's queue: the solve thread never signals it (no system call
+  // on its path), and io_context::run_for's timeout is rounded up to epoll's milliseconds,
+  // which alone kept a frame waiting 0.55 ms (median) before it was encoded.
+  static constexpr auto publishTick = std::chrono::microseconds(100);
+  std::optional<asio::steady_timer> tick;
+
+  void drainQueue() {
+    for (LiveFrame* f = queue.front(); f != nullptr; f = queue.front()) {
+      publish(*f);
+      queue.pop();
+    }
+  }
+
+  void onTick() {
+    drainQueue();
+    const std::int64_t now = steadyNs();
+    checkStalls(now);
+    everySecond(now);
+    if (stopping.load(std::memory_order_acquire)) {
+      io.stop();
+      return;
+    }
+    tick->expires_after(publishTick);
+    tick->async_wait([this](boost::system::error_code ec) {
+      if (!ec) onTick();
+    });
+  }
+
   void run() {
     if (options.realtime) {
       std::string why;
@@ -786,21 +815,12 @@ struct Server::Impl {
         std::fprintf(stderr, "kiip live: --realtime: the publish thread stays at normal priority: %s\n", why.c_str());
     }
     auto guard = asio::make_work_guard(io);
-    while (!stopping.load(std::memory_order_acquire)) {
-      io.run_for(std::chrono::microseconds(200));
-      for (LiveFrame* f = queue.front(); f != nullptr; f = queue.front()) {
-        publish(*f);
-        queue.pop();
-      }
-      const std::int64_t now = steadyNs();
-      checkStalls(now);
-      everySecond(now);
-    }
+    tick.emplace(io);
+    onTick();
+    io.run();
     // Drain what is left, then close.
-    for (LiveFrame* f = queue.front(); f != nullptr; f = queue.front()) {
-      publish(*f);
-      queue.pop();
-    }
+    io.restart();
+    drainQueue();
     io.run_for(std::chrono::milliseconds(100));
     if (acceptor) acceptor->close();
     while (!clients.empty()) removeClient(*clients.back(), "closed: the server stops");

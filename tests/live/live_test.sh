@@ -36,14 +36,16 @@ frames=1920
 
 # start_live ARGS...: kiip live in the background; LIVE_PID and, with --ws, PORT set.
 start_live() {
+  # A second start in the same case must not read the first run's port from its live.out.
+  rm -f live.out live.err
   "$kiip" live "$@" >live.out 2>live.err &
   LIVE_PID=$!
   PORT=
   i=0
   while [ $i -lt 300 ]; do
-    PORT=$(sed -n 's|^serving: http://[^:]*:\([0-9]*\)/.*|\1|p' live.out)
+    PORT=$(sed -n 's|^serving: http://[^:]*:\([0-9]*\)/.*|\1|p' live.out 2>/dev/null)
     [ -n "$PORT" ] && return 0
-    grep -q '^sending: VMC' live.out && return 0
+    grep -q '^sending: VMC' live.out 2>/dev/null && return 0
     kill -0 $LIVE_PID 2>/dev/null || { cat live.out; die "kiip live exited early"; }
     sleep 0.1
     i=$((i + 1))
