@@ -4,12 +4,15 @@
 // ground truth, and prints the tables of docs/accuracy.md (Markdown, to stdout).
 //
 //   kiip_accuracy [--seeds N]     N seeds per height for the full-body sweep (default 5)
+//   kiip_accuracy --harder        only the harder actor's table (issue 12)
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
+#include <kiip/filter/causal.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/synth/actor.hpp>
 #include <kiip/synth/arm_jig.hpp>
+#include <kiip/synth/shown_markers.hpp>
 
 #include <Eigen/Geometry>
 
@@ -658,18 +661,266 @@ void printBodyTables(int seeds) {
   short_gym.template operator()<TriangleRotation>();
 }
 
+
+// ───────────────────────────── the harder actor (issue 12) ─────────────────────────────
+
+using kiip::synth::Realism;
+using Shown = kiip::synth::ShownTopology;
+
+/// One actor's run through the shown-marker topology (a three-marker limb's never-seen
+/// label dropped, as a host's marker set would), per joint.
+struct HarderRun {
+  bool ok = false;
+  std::string failure;
+  std::array<double, Body::jointCount> sumMm{};
+  std::array<long, Body::jointCount> calculated{};
+  long jointFrames = 0;
+  double maxMm = 0.0;
+  std::size_t maxJoint = 0;
+  [[nodiscard]] double meanMm() const {
+    double sum = 0.0;
+    long n = 0;
+    for (std::size_t j = 0; j < Body::jointCount; ++j) {
+      sum += sumMm[j];
+      n += calculated[j];
+    }
+    return n > 0 ? sum / static_cast<double>(n) : 0.0;
+  }
+};
+
+/// Calibrates on `calibration_actor`'s base pose (searched for) and gym, then solves
+/// `actor`'s performance (raw, or through the causal filter) against its ground truth.
+/// The two actors differ at most in their noise: a noise-free twin gives the perfect
+/// calibration of the same body, motion and artefact.
+template <class Rotation>
+HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& calibration_actor,
+                    bool causal) {
+  using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
+  HarderRun run;
+  const Shown topology = kiip::synth::shownTopology(actor);
+  kiip::MarkerFrame<double, Body::markerCount> full;
+  std::vector<Frame> captured(calibration_actor.gymEnd());
+  for (std::size_t k = 0; k < captured.size(); ++k) {
+    calibration_actor.frame(k, full);
+    kiip::synth::shownFrame(calibration_actor, full, captured[k]);
+  }
+  std::size_t base = captured.size();
+  for (std::size_t k = 0; k < captured.size() && base == captured.size(); ++k)
+    if (kiip::isBasePose(captured[k], topology.markerCount)) base = k;
+  if (base != calibration_actor.basePoseFrame()) {
+    run.failure = "base pose not found";
+    return run;
+  }
+  const std::span<const Frame> gym(captured.data() + calibration_actor.gymBegin(),
+                                   calibration_actor.gymEnd() - calibration_actor.gymBegin());
+  kiip::Calibration<double, Shown> calibration(topology);
+  kiip::CalibrationReport<Shown> report;
+  if (const kiip::Status s = kiip::calibrate<Rotation>(captured[base], gym, calibration, report); !s) {
+    run.failure = std::string(s.reason());
+    return run;
+  }
+  const kiip::ActorSolver<double, Shown, Rotation> solver(calibration);
+  kiip::filter::CausalFilter<double, Shown> filter({}, {}, topology);
+  kiip::ActorPose<double, Shown> pose;
+  Frame frame;
+  for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
+    actor.frame(k, full);
+    kiip::synth::shownFrame(actor, full, frame);
+    (void)solver.solve(frame, pose);
+    if (causal) filter.apply(pose);
+    const auto truth = actor.truth<double>(k);
+    for (std::size_t j = 0; j < Body::jointCount; ++j) {
+      ++run.jointFrames;
+      if (pose.joints[j].quality != Quality::Calculated) continue;
+      const double error = (pose.joints[j].position - truth.joints[j]).norm() * 1e3;
+      run.sumMm[j] += error;
+      ++run.calculated[j];
+      if (error > run.maxMm) {
+        run.maxMm = error;
+        run.maxJoint = j;
+      }
+    }
+  }
+  run.ok = true;
+  return run;
+}
+
+/// One row of the harder actor's table: a realism, a calibration and a policy over the grid.
+struct HarderAggregate {
+  int runs = 0, failed = 0;
+  double averageMean = 0.0, worstRunMean = 0.0, worstMax = 0.0;
+  std::size_t worstMaxJoint = 0;
+  std::array<double, Body::jointCount> sumMm{};
+  std::array<long, Body::jointCount> calculated{};
+  long jointFrames = 0;
+  [[nodiscard]] double jointMean(std::size_t j) const {
+    return calculated[j] > 0 ? sumMm[j] / static_cast<double>(calculated[j]) : 0.0;
+  }
+  [[nodiscard]] std::size_t worstJoint() const {
+    std::size_t w = 0;
+    for (std::size_t j = 1; j < Body::jointCount; ++j)
+      if (jointMean(j) > jointMean(w)) w = j;
+    return w;
+  }
+  [[nodiscard]] double coverage() const {
+    long n = 0;
+    for (const long c : calculated) n += c;
+    return jointFrames > 0 ? static_cast<double>(n) / static_cast<double>(jointFrames) : 0.0;
+  }
+};
+
+struct HarderCase {
+  const char* name;
+  Realism realism;
+  bool perfectCalibration = false;
+  bool causal = false;
+};
+
+constexpr std::array<double, 3> harder_heights{1.55, 1.75, 1.95};
+
+template <class Rotation>
+HarderAggregate harderSweep(const HarderCase& c, int seeds) {
+  HarderAggregate a;
+  for (const double height : harder_heights)
+    for (int seed = 1; seed <= seeds; ++seed) {
+      ActorOptions o;
+      o.seed = static_cast<std::uint64_t>(seed);
+      o.height = height;
+      o.leadInSeconds = 0.5;
+      o.noiseMm = 1.0;
+      o.realism = c.realism;
+      const kiip::synth::Actor actor(o);
+      ActorOptions clean = o;
+      clean.noiseMm = 0.0;
+      const kiip::synth::Actor twin(clean);
+      const HarderRun run =
+          runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal);
+      ++a.runs;
+      if (!run.ok) {
+        ++a.failed;
+        std::printf("| ^ %s, seed %d, %.2f m: %s | | | | | | | | |\n", c.name, seed, height,
+                    run.failure.c_str());
+        continue;
+      }
+      const double mean = run.meanMm();
+      a.averageMean += mean;
+      a.worstRunMean = std::max(a.worstRunMean, mean);
+      if (run.maxMm > a.worstMax) {
+        a.worstMax = run.maxMm;
+        a.worstMaxJoint = run.maxJoint;
+      }
+      for (std::size_t j = 0; j < Body::jointCount; ++j) {
+        a.sumMm[j] += run.sumMm[j];
+        a.calculated[j] += run.calculated[j];
+      }
+      a.jointFrames += run.jointFrames;
+    }
+  if (a.runs > a.failed) a.averageMean /= a.runs - a.failed;
+  return a;
+}
+
+void printHarderTables(int seeds) {
+  std::printf("### The harder actor (issue 12)\n\n");
+  std::printf("Seeds 1-%d at heights 1.55, 1.75 and 1.95 m (%d actors per row), each with a 0.5 s\n"
+              "lead-in (the base pose is searched for), a 20 s gym and errors over the 10 s\n"
+              "performance at 120 Hz; 1 mm Gaussian marker noise per coordinate in every row.\n"
+              "Calibrated (`kiip::calibrate`) and solved (`kiip::ActorSolver`) with the same\n"
+              "rotation policy, on the markers the actor shows (`synth::shownTopology`: a\n"
+              "three-marker limb's never-seen label dropped). \"calibration\": \"noisy\" calibrates\n"
+              "on the noisy take itself; \"noise-free\" on its noise-free twin (same body, motion\n"
+              "and artefact), which separates the calibration's share of the error from the\n"
+              "per-frame solve's. \"mean\": over all calculated joint-frames of a run; \"worst\n"
+              "joint\": the joint with the largest mean over every run's frames pooled; \"worst\n"
+              "joint-frame\": the largest single error of any run. Issue 12's target on the\n"
+              "harder actor: mean <= 1.15 mm, no joint above 1.6 mm mean, worst joint-frame <= 5 mm.\n\n",
+              seeds, 3 * seeds);
+  std::printf("| actor | rotation | calibration | filter | mean mm, average | mean mm, worst run | worst joint: its mean mm | worst joint-frame mm (joint) | coverage %% | target met |\n");
+  std::printf("| --- | --- | --- | --- | ---: | ---: | --- | --- | ---: | --- |\n");
+  const Realism harder = Realism::harder();
+  auto only = [&](auto change) {
+    Realism r;
+    change(r);
+    return r;
+  };
+  const std::vector<HarderCase> cases{
+      {"generous (default actor)", Realism{}},
+      {"harder (Realism::harder())", harder},
+      {"harder (Realism::harder())", harder, true},
+      {"harder, causal filter", harder, false, true},
+      {"gym range 1/3 only", only([](Realism& r) { r.gymRangeScale = 1.0 / 3.0; })},
+      {"3-8 cm clusters on 15 mm stand-offs only", only([&](Realism& r) {
+         r.clusterLimbs = harder.clusterLimbs;
+         r.standoffMm = harder.standoffMm;
+       })},
+      {"3-marker forearms and shanks only", only([&](Realism& r) { r.threeMarkerLimbs = harder.threeMarkerLimbs; })},
+      {"asymmetry 1.5-3 % only", only([&](Realism& r) { r.asymmetry = harder.asymmetry; })},
+      {"clusters + 3 mm / 1 deg artefact", only([&](Realism& r) {
+         r.clusterLimbs = harder.clusterLimbs;
+         r.standoffMm = harder.standoffMm;
+         r.artefactMm = harder.artefactMm;
+         r.artefactDeg = harder.artefactDeg;
+       })},
+      {"harder without the artefact", only([&](Realism& r) {
+         r = harder;
+         r.artefactMm = 0.0;
+         r.artefactDeg = 0.0;
+       })},
+  };
+  std::vector<std::pair<std::string, HarderAggregate>> details;
+  for (const HarderCase& c : cases) {
+    auto row = [&]<class Rotation>() {
+      const HarderAggregate a = harderSweep<Rotation>(c, seeds);
+      const std::size_t w = a.worstJoint();
+      const std::string_view worst = Body::jointName(w);
+      const std::string_view worst_frame = Body::jointName(a.worstMaxJoint);
+      const bool met = a.averageMean <= 1.15 && a.jointMean(w) <= 1.6 && a.worstMax <= 5.0;
+      std::printf("| %s | %s | %s | %s | %s | %s | %.*s: %s | %s (%.*s) | %.2f | %s |\n", c.name,
+                  rotationName<Rotation>(), c.perfectCalibration ? "noise-free" : "noisy",
+                  c.causal ? "causal" : "none", cell(a.averageMean, 3).c_str(),
+                  cell(a.worstRunMean, 3).c_str(), static_cast<int>(worst.size()), worst.data(),
+                  cell(a.jointMean(w), 3).c_str(), cell(a.worstMax, 2).c_str(),
+                  static_cast<int>(worst_frame.size()), worst_frame.data(), a.coverage() * 100.0,
+                  met ? "yes" : "**no**");
+      if (c.realism.clusterLimbs == harder.clusterLimbs && c.realism.artefact() &&
+          c.realism.asymmetry > 0.0 && !c.causal)
+        details.emplace_back(std::string(rotationName<Rotation>()) +
+                                 (c.perfectCalibration ? ", noise-free calibration" : ", noisy calibration"),
+                             a);
+    };
+    row.template operator()<SvdRotation>();
+    row.template operator()<TriangleRotation>();
+  }
+  std::printf("\nThe harder actor per joint: mean error in mm over every run's frames pooled\n"
+              "(1 mm noise; the grid above).\n\n| joint |");
+  for (const auto& d : details) std::printf(" %s |", d.first.c_str());
+  std::printf("\n| --- |");
+  for (std::size_t i = 0; i < details.size(); ++i) std::printf(" ---: |");
+  std::printf("\n");
+  for (std::size_t j = 0; j < Body::jointCount; ++j) {
+    const std::string_view name = Body::jointName(j);
+    std::printf("| %.*s |", static_cast<int>(name.size()), name.data());
+    for (const auto& d : details) std::printf(" %s |", cell(d.second.jointMean(j), 3).c_str());
+    std::printf("\n");
+  }
+  std::printf("\n");
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   int seeds = 5;
+  bool harder_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
       seeds = std::atoi(argv[++i]);
+    } else if (arg == "--harder") {
+      harder_only = true;
     } else if (arg == "--help" || arg == "-h") {
-      std::printf("usage: kiip_accuracy [--seeds N]\n"
+      std::printf("usage: kiip_accuracy [--seeds N] [--harder]\n"
                   "  Prints the accuracy tables of docs/accuracy.md: the arm-jig experiment and\n"
-                  "  the full-body actor over N seeds (default 5) x heights 1.5, 1.75, 2.0 m.\n");
+                  "  the full-body actor over N seeds (default 5) x heights 1.5, 1.75, 2.0 m,\n"
+                  "  then the harder actor of issue 12 over N seeds x 1.55, 1.75, 1.95 m.\n"
+                  "  --harder prints the harder actor's tables only.\n");
       return 0;
     } else {
       std::fprintf(stderr, "kiip_accuracy: unknown argument '%s' (try --help)\n", argv[i]);
@@ -682,8 +933,12 @@ int main(int argc, char** argv) {
   }
   const auto start = std::chrono::steady_clock::now();
   std::printf("# Kiip accuracy against ground truth\n\n");
-  printJigTables();
-  printBodyTables(seeds);
+  if (!harder_only) {
+    printJigTables();
+    printBodyTables(seeds);
+    std::printf("\n");
+  }
+  printHarderTables(seeds);
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
   std::printf("\n(kiip_accuracy ran in %.1f s.)\n", elapsed.count());
   return 0;

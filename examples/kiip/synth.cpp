@@ -21,6 +21,7 @@ const char* const synthHelp =
     "usage: kiip synth OUT.(c3d|trc) [--markerset OUT.markers] [--truth OUT.csv]\n"
     "                  [--seed N] [--height M] [--noise MM] [--dropout P] [--occlusions N]\n"
     "                  [--tissue MM] [--gym S] [--performance S] [--rate HZ] [--lead-in S]\n"
+    "                  [--realism none|harder]\n"
     "\n"
     "Writes Kiip's synthetic actor (FullBody topology, 62 markers labelled\n"
     "<limb>_<n>, e.g. upper_arm_l_1): a base pose (T-pose, every marker visible), a gym\n"
@@ -42,12 +43,19 @@ const char* const synthHelp =
     "  --performance S   performance length in seconds (default 10)\n"
     "  --rate HZ         frame rate (default 120)\n"
     "  --lead-in S       frames before the base pose with a marker hidden (default 0)\n"
+    "  --realism R       none (default): the generous actor; harder: issue 12's actor, a\n"
+    "                    third of the gym's range, 3-8 cm clusters on 15 mm stand-offs,\n"
+    "                    3-marker forearms and shanks (their second marker is in the file\n"
+    "                    but missing in every frame; the marker set then carries joint\n"
+    "                    lines so that solve drops it), 1.5-3 % left/right asymmetry and a\n"
+    "                    3 mm, 1 degree cluster artefact that follows the joints\n"
     "  --help            this text\n";
 
 int runSynth(int argc, char** argv) {
   std::vector<Option> options{{"markerset"}, {"truth"},       {"seed"},  {"height"},
                               {"noise"},     {"dropout"},     {"occlusions"}, {"tissue"},
-                              {"gym"},       {"performance"}, {"rate"},  {"lead-in"}};
+                              {"gym"},       {"performance"}, {"rate"},  {"lead-in"},
+                              {"realism"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no output file given");
   if (positional.size() > 1) throw UsageError("one output file only, found '" + positional[1] + "'");
@@ -81,6 +89,13 @@ int runSynth(int argc, char** argv) {
     o.occlusions = static_cast<int>(v);
   }
 
+  if (const Option& r = option(options, "realism"); r.value) {
+    if (*r.value == "harder")
+      o.realism = synth::Realism::harder();
+    else if (*r.value != "none")
+      throw UsageError("--realism: '" + *r.value + "' is not one of none, harder");
+  }
+
   const synth::Actor actor(o);  // kiip::Error (exit 1) when the knobs do not fit together
   constexpr std::size_t M = synth::Actor::markerCount;
   const io::FileCoordinates coords{{ext == "c3d" ? io::UpAxis::Z : io::UpAxis::Y}, 0.001};
@@ -105,12 +120,24 @@ int runSynth(int argc, char** argv) {
 
   const Option& markerset = option(options, "markerset");
   if (markerset.value) {
-    io::MarkerSet<Topology> set;
-    for (std::size_t l = 0; l < Traits::limbCount; ++l)
-      for (int i = 0; i < Traits::limbMarkers[l]; ++i)
-        set.labels[l].emplace_back(
-            synth::Actor::markerLabel(static_cast<std::size_t>(Traits::markerOffset[l] + i)));
-    io::writeMarkerSet(*markerset.value, set);
+    // With markers the actor never shows, the set names its skeleton too (joint lines), so
+    // that calibrate and solve drop those labels, as they do for a host's own marker set.
+    auto fill = [](auto& set) {
+      for (std::size_t l = 0; l < Traits::limbCount; ++l)
+        for (int i = 0; i < Traits::limbMarkers[l]; ++i)
+          set.labels[l].emplace_back(
+              synth::Actor::markerLabel(static_cast<std::size_t>(Traits::markerOffset[l] + i)));
+    };
+    if (actor.shownMarkerCount() == M) {
+      io::MarkerSet<Topology> set;
+      fill(set);
+      io::writeMarkerSet(*markerset.value, set);
+    } else {
+      io::MarkerSet<RuntimeSkeleton> set;
+      set.topology = RuntimeSkeleton::of<Topology>();
+      fill(set);
+      io::writeMarkerSet(*markerset.value, set);
+    }
   }
   const Option& truth = option(options, "truth");
   if (truth.value) {
@@ -142,6 +169,13 @@ int runSynth(int argc, char** argv) {
   std::printf("  seed %llu, height %g m, noise %g mm, dropout %g, occlusions %d, tissue %g mm\n",
               static_cast<unsigned long long>(o.seed), o.height, o.noiseMm, o.dropout,
               o.occlusions, o.tissueMm);
+  if (o.realism.gymRangeScale != 1.0 || o.realism.clusters() || o.realism.threeMarkerLimbs != 0 ||
+      o.realism.asymmetry != 0.0)
+    std::printf("  realism harder: gym range x%.3f, %g-%g mm clusters on %g mm stand-offs, %zu "
+                "markers never shown, asymmetry %g, artefact %g mm / %g deg\n",
+                o.realism.gymRangeScale, o.realism.clusterMinMm, o.realism.clusterMaxMm,
+                o.realism.standoffMm, M - actor.shownMarkerCount(), o.realism.asymmetry,
+                o.realism.artefactMm, o.realism.artefactDeg);
   if (markerset.value) std::printf("wrote %s (marker set)\n", markerset.value->c_str());
   if (truth.value) std::printf("wrote %s (true joint centres)\n", truth.value->c_str());
   std::printf("next: kiip solve %s --markerset %s --gym %g:%g --joints joints.csv --bvh take.bvh\n",

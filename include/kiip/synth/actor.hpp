@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The synthetic actor: Kiip's embedded default data source. A procedural humanoid on the
 // FullBody topology performing a lead-in, a base pose, a gym and a walk-like performance,
-// with exact ground truth for every frame and knobs for noise, dropout, occlusion and
-// soft-tissue wobble. Any frame is generated on demand, in any order, without allocating.
+// with exact ground truth for every frame and knobs for noise, dropout, occlusion,
+// soft-tissue wobble and realism (synth/realism.hpp: a smaller gym, small clusters, 3-marker
+// limbs, asymmetry, cluster artefact). Any frame is generated on demand, in any order,
+// without allocating.
 #pragma once
 
 #include <algorithm>
@@ -18,8 +20,12 @@
 #include "kiip/config.hpp"
 #include "kiip/core/marker.hpp"
 #include "kiip/core/types.hpp"
+#include "kiip/synth/asymmetry.hpp"
 #include "kiip/synth/body.hpp"
+#include "kiip/synth/cluster_artefact.hpp"
+#include "kiip/synth/clusters.hpp"
 #include "kiip/synth/motion.hpp"
+#include "kiip/synth/realism.hpp"
 #include "kiip/synth/rng.hpp"
 #include "kiip/topology/presets.hpp"
 
@@ -46,6 +52,9 @@ struct ActorOptions {
   /// The performance is an overground walk over planned footprints instead (synth/walk.hpp):
   /// heel strike, foot flat with the foot exactly still, toe off; its stances are stances().
   WalkOptions walk{};
+  /// How far the actor departs from its generous defaults towards a real capture
+  /// (synth/realism.hpp); Realism::harder() is issue 12's preset. The default changes nothing.
+  Realism realism{};
 };
 
 enum class Segment { LeadIn, BasePose, Gym, Performance };
@@ -134,7 +143,7 @@ class Actor {
 
   [[nodiscard]] const ActorOptions& options() const noexcept { return options_; }
   [[nodiscard]] std::size_t frameCount() const noexcept { return layout_.total(); }
-  /// First frame with every marker visible (= end of the lead-in).
+  /// First frame with every shown marker visible (= end of the lead-in).
   [[nodiscard]] std::size_t basePoseFrame() const noexcept { return layout_.base(); }
   [[nodiscard]] std::size_t gymBegin() const noexcept { return layout_.base(); }
   [[nodiscard]] std::size_t gymEnd() const noexcept { return layout_.performanceBegin(); }
@@ -145,7 +154,8 @@ class Actor {
   [[nodiscard]] Segment segment(std::size_t k) const noexcept;
 
   /// The markers of frame k (k < frameCount(); later frames repeat the last one): noise,
-  /// dropout, occlusion and wobble applied; a missing marker is Bad with NaN coordinates.
+  /// dropout, occlusion, wobble and the cluster artefact applied; a missing marker, and a
+  /// three-marker limb's absent one in every frame, is Bad with NaN coordinates.
   /// out.count = 62, out.time = k / rate. noexcept, never allocates.
   template <class S>
   void frame(std::size_t k, MarkerFrame<S, 62>& out) const noexcept;
@@ -159,6 +169,21 @@ class Actor {
   /// Noise-free, wobble-free base-pose marker positions: the rigid clusters' templates.
   [[nodiscard]] Vec3d restMarker(std::size_t marker) const noexcept {
     return body_.markers[marker];
+  }
+  /// False for the marker a three-marker limb never shows (Realism::threeMarkerLimbs).
+  [[nodiscard]] bool markerShown(std::size_t marker) const noexcept { return !absent_[marker]; }
+  /// How many of the 62 markers are ever shown.
+  [[nodiscard]] std::size_t shownMarkerCount() const noexcept { return shown_count_; }
+  /// The cluster artefact's model (empty without Realism::artefactMm or artefactDeg).
+  [[nodiscard]] const ClusterArtefact& artefact() const noexcept { return artefact_; }
+  /// The artefact's displacement of limb `limb`'s cluster at frame k, in the limb's
+  /// base-pose frame: a shown marker is at R_l (artefact().apply(limb, d, restMarker +
+  /// wobble)) + d_l before noise. The identity for a limb without a moving cluster.
+  [[nodiscard]] ClusterDisplacement clusterDisplacement(std::size_t limb, std::size_t k) const noexcept {
+    if (!artefact_.moves(limb)) return {};
+    detail::Pose pose;
+    motion_.evaluate(clamp(k), pose);
+    return artefact_.displacement(limb, pose.local[artefact_.drivingJoint(limb)]);
   }
   /// Hip to ankle in the base pose, metres.
   [[nodiscard]] double legLength() const noexcept {
@@ -209,6 +234,10 @@ class Actor {
   double noise_ = 0.0;                   // metres
   double wobble_axis_ = 0.0;             // metres per axis, so |offset| <= tissueMm
   std::array<std::uint64_t, markerCount> wobble_key_{};
+  ClusterArtefact artefact_;
+  std::array<bool, markerCount> absent_{};        // never shown (three-marker limbs)
+  std::array<std::size_t, markerCount> shown_{};  // the shown markers, for the lead-in's pick
+  std::size_t shown_count_ = markerCount;
 };
 
 inline Actor::Actor(const ActorOptions& options) : options_(options), rng_(options.seed) {
@@ -230,13 +259,26 @@ inline Actor::Actor(const ActorOptions& options) : options_(options), rng_(optio
   layout_.performance = frames(o.performanceSeconds);
   if (layout_.total() > (std::size_t{1} << 31)) fail("synthetic actor: too many frames");
 
+  o.realism.validate();
   body_ = Body::make(o.height);
+  applyAsymmetry(body_, o.realism.asymmetry, rng_);
+  placeClusters(body_, o.realism, rng_);
+  artefact_ = ClusterArtefact(body_, o.realism, rng_);
+  shown_count_ = 0;
+  for (std::size_t m = 0; m < markerCount; ++m) {
+    const auto l = static_cast<std::size_t>(FullBodyTraits::markerLimb[m]);
+    const auto index = m - static_cast<std::size_t>(FullBodyTraits::markerOffset[l]);
+    absent_[m] = (o.realism.threeMarkerLimbs & limbBit(l)) != 0 &&
+                 index == Realism::absentMarkerInLimb;
+    if (!absent_[m]) shown_[shown_count_++] = m;
+  }
   if (o.walk.enabled && o.plantedFeet)
     fail("synthetic actor: walk and plantedFeet are two different performances; choose one");
   if (o.walk.enabled && !(o.walk.speed >= 0.0 && o.walk.standSeconds >= 0.0 &&
                           o.walk.rampSeconds > 0.0 && !std::isinf(o.walk.turnDegrees)))
     fail("synthetic actor: walk's speed and standSeconds must be >= 0, rampSeconds positive");
-  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows, o.plantedFeet, o.walk);
+  motion_ = Motion(body_, layout_, o.seed, o.hingeKnees, o.hingeElbows, o.plantedFeet, o.walk,
+                   o.realism.gymRangeScale);
 
   noise_ = o.noiseMm * 1e-3;
   wobble_axis_ = o.tissueMm * 1e-3 / std::sqrt(3.0);
@@ -331,23 +373,34 @@ void Actor::frame(std::size_t k, MarkerFrame<S, 62>& out) const noexcept {
 
   const bool lead_in = k < layout_.base();
   const bool base = k == layout_.base();
-  const std::size_t hidden = lead_in ? rng_.bits(Stream::LeadIn, k) % markerCount : markerCount;
+  // A lead-in frame hides one marker that is otherwise shown, so that no lead-in frame
+  // passes for the base pose (the same pick as ever when every marker is shown).
+  std::size_t hidden = markerCount;
+  if (lead_in) {
+    const std::uint64_t pick = rng_.bits(Stream::LeadIn, k);
+    hidden = shown_count_ == markerCount ? pick % markerCount : shown_[pick % shown_count_];
+  }
   const int occluded = occludedLimb(k);
   const WobbleSpan span = wobble_axis_ > 0.0 ? wobbleSpan(k) : WobbleSpan{};
   const S nan = std::numeric_limits<S>::quiet_NaN();
+  std::array<ClusterDisplacement, limbCount> moved;
+  if (artefact_.active())
+    for (std::size_t l = 0; l < limbCount; ++l)
+      moved[l] = artefact_.displacement(l, pose.local[artefact_.drivingJoint(l)]);
 
   for (std::size_t m = 0; m < markerCount; ++m) {
     const auto l = static_cast<std::size_t>(FullBodyTraits::markerLimb[m]);
     const bool dropped = !base && dropout_threshold_ != 0 &&
                          CounterRng::at(drop_key, m) < dropout_threshold_;
     Marker<S>& marker = out.markers[m];
-    if (m == hidden || dropped || static_cast<int>(l) == occluded) {
+    if (m == hidden || dropped || static_cast<int>(l) == occluded || absent_[m]) {
       marker.position = Vec3<S>::Constant(nan);
       marker.quality = MarkerQuality::Bad;
       continue;
     }
     Vec3d p = body_.markers[m];
     if (wobble_axis_ > 0.0) p += wobbleAt(m, span);
+    if (artefact_.moves(l)) p = artefact_.apply(l, moved[l], p);
     Vec3d z = pose.R[l] * p + pose.d[l];
     if (noise_ > 0.0) z += noise_ * Vec3d(noise[3 * m], noise[3 * m + 1], noise[3 * m + 2]);
     marker.position = z.cast<S>();

@@ -143,8 +143,10 @@ class Motion {
   /// stays where it is (a walk rather than a skate, for foot-contact work).
   /// With `walk.enabled` the performance is instead an overground walk over planned
   /// footprints (synth/walk.hpp): heel strike, foot flat with the foot exactly still, toe off.
+  /// `gym_range_scale` scales every joint angle of the gym (Realism::gymRangeScale).
   Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed, bool hinge_knees,
-         bool hinge_elbows, bool planted_feet = false, const WalkOptions& walk = {});
+         bool hinge_elbows, bool planted_feet = false, const WalkOptions& walk = {},
+         double gym_range_scale = 1.0);
 
   /// The pose at frame k (clamped to the last frame). Never allocates.
   void evaluate(std::size_t k, detail::Pose& pose) const noexcept;
@@ -186,6 +188,7 @@ class Motion {
   double speed_ = 1.1;
   double scale_ = 1.0;  // height / 1.75, for translations
   double ramp_gym_ = 1.5, ramp_perform_ = 2.0;
+  double gym_range_scale_ = 1.0;
   std::vector<std::array<double, 2>> path_;  // performance root travel (x, z), per frame
   double rest_ankle_height_ = 0.0;
   double soft_ = 0.008;  // metres: softness of the min over the two ankles' heights
@@ -210,8 +213,9 @@ class Motion {
 
 inline Motion::Motion(const Body& body, const detail::Layout& layout, std::uint64_t seed,
                       bool hinge_knees, bool hinge_elbows, bool planted_feet,
-                      const WalkOptions& walk)
-    : body_(body), layout_(layout), planted_feet_(planted_feet) {
+                      const WalkOptions& walk, double gym_range_scale)
+    : body_(body), layout_(layout), gym_range_scale_(gym_range_scale),
+      planted_feet_(planted_feet) {
   using detail::Fb;
   using detail::Signal;
   const CounterRng rng(seed);
@@ -466,6 +470,8 @@ inline void Motion::gymAngles(double t, Angles& a) const noexcept {
       a.joint[j][i] =
           e * (d.centre() + dof_scale_[j][i] * d.half() * v) * detail::deg *
           (dof_scale_[j][i] == 0.0 ? 0.0 : 1.0);
+      // Apart, so that the default (1) leaves the expression above, and its rounding, as is.
+      if (gym_range_scale_ != 1.0) a.joint[j][i] *= gym_range_scale_;
     }
   // The actor stays in place, swaying a little.
   const std::size_t r = 3 * joint_count;

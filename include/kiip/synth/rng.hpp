@@ -20,6 +20,7 @@ enum class Stream : std::uint64_t {
   Wobble = 6,     ///< soft-tissue wobble spline knots
   Path = 7,       ///< the performance's travel path (set-up only)
   LabelErrors = 8,  ///< where label errors go and what they do (synth/label_errors.hpp, set-up only)
+  Realism = 9,    ///< cluster shapes, segment asymmetry and artefact maps (synth/realism.hpp, set-up only)
 };
 
 /// splitmix64's output function (Steele, Lea, Flood 2014): a bijection on 64-bit words
