@@ -860,6 +860,10 @@ void printHarderTables(int seeds) {
          r.artefactMm = harder.artefactMm;
          r.artefactDeg = harder.artefactDeg;
        })},
+      {"harder at the full gym range", only([&](Realism& r) {
+         r = harder;
+         r.gymRangeScale = 1.0;
+       })},
       {"harder without the artefact", only([&](Realism& r) {
          r = harder;
          r.artefactMm = 0.0;
