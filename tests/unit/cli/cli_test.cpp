@@ -218,6 +218,7 @@ BOOST_AUTO_TEST_CASE(bad_usage_exits_2_with_a_reason_and_a_hint) {
   expectUsageError("synth out.c3d --bogus 3", "unknown option '--bogus'");
   expectUsageError("synth out.c3d --gym", "--gym needs a value");
   expectUsageError("synth out.c3d --rate 100 --rate 120", "given twice");
+  expectUsageError("synth out.c3d --realism hard", "--realism: 'hard' is not one of none, harder");
   expectUsageError("solve", "no INPUT");
   expectUsageError("solve x.c3d --gym 0:8", "--markerset FILE is required");
   expectUsageError("solve x.c3d --markerset m", "either --gym START:END or --load-calibration");
@@ -345,6 +346,25 @@ BOOST_AUTO_TEST_CASE(synth_then_solve_reproduces_the_truth_noise_free) {
       BOOST_TEST(c.max < 0.01);
     }
   }
+}
+
+// Issue 12's harder actor through the command line: the four labels it never shows are
+// dropped with a warning each, the limbs solve on 3 markers, and every joint is calculated.
+// Its accuracy is docs/accuracy.md's business (kiip_accuracy --harder), not asserted here.
+BOOST_AUTO_TEST_CASE(the_harder_actor_drops_its_never_shown_labels_and_solves_on_58_markers) {
+  synth("harder.c3d", "--realism harder --noise 1");
+  const Run r = solve("harder.c3d", "", "--gym 0:8");
+  BOOST_TEST_REQUIRE(r.code == 0, r.err);
+  for (const std::string label : {"lower_arm_l_2", "lower_arm_r_2", "lower_leg_l_2", "lower_leg_r_2"})
+    BOOST_TEST(contains(r.out, "'" + label + "' (lower_"), r.out);
+  BOOST_TEST(contains(r.out, "missing in every frame; its limb keeps 3 of 4 markers; dropped from it"));
+  BOOST_TEST(contains(r.out, "58 markers"), r.out);
+  BOOST_TEST(contains(r.out, "joint coverage: 100.00%"), r.out);
+  const Comparison c = compare(readCsv(at("harder_c3d.csv")), readCsv(at("harder_c3d.truth.csv")));
+  BOOST_TEST_MESSAGE("harder actor, 1 mm noise, 8 s gym: mean " << c.mean() << " mm, max " << c.max
+                                                                << " mm over the whole take");
+  BOOST_TEST(c.empty == 0);
+  BOOST_TEST(std::isfinite(c.mean()));
 }
 
 BOOST_AUTO_TEST_CASE(one_millimetre_of_noise_gives_under_two_millimetres_mean) {
