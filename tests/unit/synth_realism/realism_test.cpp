@@ -2,7 +2,8 @@
 // The synthetic actor's realism knobs (synth/realism.hpp) do what they claim, measured
 // against ground truth: a third of the gym's range, 3-8 cm clusters on stand-offs, limbs
 // that never show a marker and still solve, left/right asymmetry, and a cluster artefact
-// that follows the joint angle and stays within its bounds.
+// that follows the joint angle and stays within its bounds; the frame path still allocates
+// nothing.
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/calibration/base_pose.hpp>
@@ -21,6 +22,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include "allocation_counter.hpp"
 
 namespace {
 
@@ -428,6 +431,29 @@ BOOST_AUTO_TEST_CASE(a_three_marker_limb_still_solves) {
   // that every joint is still calculated and the error finite.
   BOOST_TEST(harder.coverage > 0.99);
   BOOST_TEST(std::isfinite(harder.meanMm));
+}
+
+BOOST_AUTO_TEST_CASE(the_harder_actor_frame_path_allocates_nothing) {
+  ActorOptions o = withRealism(Realism::harder(), 5);
+  o.noiseMm = 1.0;
+  o.leadInSeconds = 0.2;
+  o.dropout = 0.05;
+  o.tissueMm = 1.0;
+  const Actor actor(o);
+  kiip::MarkerFrame<double, 62> frame;
+  kiip::MarkerFrame<float, 62> frame_f;
+  kiip::MarkerFrame<double, kiip::synth::ShownTopology::markerCapacity> shown;
+  double sink = 0.0;
+  const kiip::test::AllocationCounter allocations;
+  for (std::size_t k = 0; k < actor.frameCount(); k += 7) {
+    actor.frame(k, frame);
+    actor.frame(k, frame_f);
+    kiip::synth::shownFrame(actor, frame, shown);
+    sink += actor.truth<double>(k).joints[0].x();
+    sink += actor.clusterDisplacement(Fb::upper_leg[0], k).t.x();
+  }
+  if (kiip::test::allocationsCounted) BOOST_TEST(allocations.count() == 0);
+  BOOST_TEST(std::isfinite(sink));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
