@@ -3,7 +3,8 @@
 // reference implementation of the same mathematics (dynamic Eigen matrices, allocation per
 // frame, JacobiSVD), so the speed-up is a ratio read from one run; and the solve without its
 // marker consistency check (the solve before it) beside the solve with it, on clean frames
-// and on frames that each carry a label error.
+// and on frames that each carry a label error; and the solve with its joint-constrained
+// refinement (issue 12) beside the plain one.
 #include <benchmark/benchmark.h>
 
 #include <kiip/calibration/calibrate.hpp>
@@ -194,6 +195,25 @@ void BM_Solve(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+// The joint-constrained refinement (SolveOptions::refineSkeleton, issue 12) on top of the
+// solve above, with its default steps and joint sigma: its cost is the difference.
+template <class S, class Rotation>
+void BM_SolveRefined(benchmark::State& state) {
+  const auto& s = scene<S>();
+  kiip::SolveOptions options;
+  options.refineSkeleton = true;
+  options.refineIterations = static_cast<int>(state.range(0));
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(s.calibration, options);
+  kiip::ActorPose<S, kiip::FullBody> pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve(s.performance[k], pose));
+    benchmark::DoNotOptimize(pose);
+    if (++k == s.performance.size()) k = 0;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 // Every frame spoiled by one label error (the four kinds in turn, 50 mm jumps): the check's
 // repairs at their most frequent, far above any real take's rate.
 template <class S, class Rotation>
@@ -260,6 +280,12 @@ BENCHMARK(BM_Solve<double, kiip::TriangleRotation, false>)
     ->Name("solve/full_body/double/triangle/no_label_check");
 BENCHMARK(BM_Solve<float, kiip::TriangleRotation, false>)
     ->Name("solve/full_body/float/triangle/no_label_check");
+BENCHMARK(BM_SolveRefined<double, kiip::SvdRotation>)->Name("solve/full_body/double/svd/refined")
+    ->Arg(1)->Arg(3);
+BENCHMARK(BM_SolveRefined<float, kiip::SvdRotation>)->Name("solve/full_body/float/svd/refined")
+    ->Arg(3);
+BENCHMARK(BM_SolveRefined<double, kiip::TriangleRotation>)
+    ->Name("solve/full_body/double/triangle/refined")->Arg(1)->Arg(3);
 BENCHMARK(BM_SolveLabelErrors<double, kiip::SvdRotation>)
     ->Name("solve/full_body/double/svd/label_error_every_frame");
 BENCHMARK(BM_SolveLabelErrors<double, kiip::TriangleRotation>)

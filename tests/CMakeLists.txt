@@ -38,6 +38,9 @@ foreach(folder IN LISTS unit_folders)
     kiip_add_test_folder("${folder}" unit)
   endif()
 endforeach()
+# A folder below a unit folder is its own executable too: unit/solve/skeleton_refine is
+# kiip_test_skeleton_refine (the refinement's measurement grid is too slow for kiip_test_solve).
+kiip_add_test_folder("${CMAKE_CURRENT_SOURCE_DIR}/unit/solve/skeleton_refine" unit)
 file(GLOB data_folders LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/data/*")
 foreach(folder IN LISTS data_folders)
   if(IS_DIRECTORY "${folder}")

@@ -16,6 +16,7 @@
 #include "kiip/fit/limb_points.hpp"
 #include "kiip/solve/marker_consistency.hpp"
 #include "kiip/solve/pose.hpp"
+#include "kiip/solve/skeleton_refine.hpp"
 
 namespace kiip {
 
@@ -54,6 +55,27 @@ struct SolveOptions {
   /// disagree most is rejected.
   double jointAgreementFactor = 4.0;
   double jointAgreementFloorMm = 30.0;
+  /// The joint-constrained refinement (issue 12; skeleton_refine.hpp, docs/accuracy.md,
+  /// "Joint-constrained refinement"). Off by default, so every figure without it is
+  /// unchanged. On: after the steps above, a few Gauss-Newton steps over every fitted limb's
+  /// pose at once minimise the markers' residuals (each limb's weighted by its calibrated
+  /// marker noise) plus each joint's gap between its two limbs' estimates, weighted by
+  /// 1 / refineJointSigmaMm²; the joints the solve calculated are then placed from the
+  /// refined poses (the midpoint of their two limbs' estimates) and the limbs report the
+  /// refined transforms. Which joints are Calculated does not change.
+  bool refineSkeleton = false;
+  /// Gauss-Newton steps at most (fewer once a step moves nothing by more than 1 nm).
+  int refineIterations = 3;
+  /// The SD of a joint's gap between its two limbs' estimates that the model allows (mm per
+  /// coordinate): calibration error and soft tissue. Small makes the joint nearly rigid.
+  double refineJointSigmaMm = 0.3;
+  /// A limb takes part with at least this many of its own visible markers (0: every limb
+  /// with a transform, a limb fitted from its joints alone included, carried by its joint
+  /// terms).
+  int refineMinMarkers = 0;
+  /// After the refinement, walk from the root again keeping each bone at its calibrated
+  /// length (as keepBoneLengths does for the unrefined joints).
+  bool refineKeepBoneLengths = false;
 
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
@@ -77,6 +99,13 @@ struct SolveOptions {
     if (!(jointAgreementFloorMm >= 0.0) || !std::isfinite(jointAgreementFloorMm))
       return {StatusCode::InvalidInput,
               "SolveOptions: jointAgreementFloorMm must be >= 0 and finite"};
+    if (refineSkeleton && refineIterations < 1)
+      return {StatusCode::InvalidInput, "SolveOptions: refineIterations must be at least 1"};
+    if (!(refineJointSigmaMm > 0.0) || !std::isfinite(refineJointSigmaMm))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: refineJointSigmaMm must be positive and finite"};
+    if (refineMinMarkers < 0)
+      return {StatusCode::InvalidInput, "SolveOptions: refineMinMarkers must be >= 0"};
     return Status::ok();
   }
 };
@@ -127,6 +156,11 @@ class ActorSolver {
   /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
   S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 
+  /// The joint-constrained refinement (SolveOptions::refineSkeleton) of the fitted limbs,
+  /// then the calculated joints placed from the refined poses.
+  void refine(const std::array<Points, limbCount>& points, std::array<RigidFit<S>, limbCount>& fits,
+              const std::array<bool, limbCount>& usable, Pose& pose) const noexcept;
+
   /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
   /// it has one.
   using References = RotationReferences<Rotation, S, limbPointCapacity<Topology>, limbCount>;
@@ -149,6 +183,8 @@ class ActorSolver {
   /// visible, because the method then estimates the joint better (-1: none).
   std::array<int, jointCount> parentLeftOut_{};
   std::array<int, jointCount> childLeftOut_{};
+  /// The refinement's weights: each limb's markers and each joint's gap.
+  SkeletonWeights<S, limbCount, jointCount> refineWeights_{};
 };
 
 }  // namespace kiip

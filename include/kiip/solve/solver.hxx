@@ -28,6 +28,10 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     const int n = topology.limbMarkers[l];
     markerVariance_[l] = calibration_.typicalResidual[l] * calibration_.typicalResidual[l] *
                          static_cast<S>(n) / static_cast<S>(std::max(3 * n - 6, 1));
+    // In units of (1 mm)^2 (skeleton_refine.hpp). The floor, 0.01 mm, only keeps a
+    // noise-free calibration's weights finite; its markers then dominate every joint term.
+    refineWeights_.marker[l] = static_cast<S>(
+        1e-6 / std::max(static_cast<double>(markerVariance_[l]), 1e-10));
   }
   auto all_visible = [&](std::size_t limb) {
     Points points;
@@ -44,6 +48,9 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     for (std::size_t l = 0; l < topology.limbCount; ++l)
       references_[l] = Rotation::reference(all_visible(l));
   }
+  for (std::size_t j = 0; j < topology.jointCount; ++j)
+    refineWeights_.joint[j] =
+        static_cast<S>(1.0 / (options_.refineJointSigmaMm * options_.refineJointSigmaMm));
   for (std::size_t j = 0; j < topology.jointCount; ++j) {
     const auto parent = static_cast<std::size_t>(topology.jointParent[j]);
     const auto child = static_cast<std::size_t>(topology.jointChild[j]);
@@ -287,6 +294,49 @@ void ActorSolver<S, Topology, Rotation>::checkLabels(const Frame& frame,
 }
 
 template <class S, class Topology, class Rotation>
+void ActorSolver<S, Topology, Rotation>::refine(const std::array<Points, limbCount>& points,
+                                                std::array<RigidFit<S>, limbCount>& fits,
+                                                const std::array<bool, limbCount>& usable,
+                                                Pose& pose) const noexcept {
+  const Traits& topology = calibration_.topology;
+  std::array<bool, limbCount> active{};
+  for (std::size_t l = 0; l < topology.limbCount; ++l)
+    active[l] = usable[l] && points[l].visibleCount() >= options_.refineMinMarkers;
+  if (kiip::refineSkeleton<S, Topology>(topology, calibration_, points, refineWeights_, active, fits,
+                                  options_.refineIterations) < 0)
+    return;  // a singular system: the unrefined solve stands
+  // Only the joints the solve calculated are moved: the refinement changes where a joint
+  // is, not whether it is known well enough to report.
+  for (std::size_t order = 0; order < topology.jointCount; ++order) {
+    const auto j = static_cast<std::size_t>(topology.jointOrder[order]);
+    JointState<S>& joint = pose.joints[j];
+    if (joint.quality != Quality::Calculated) continue;
+    const auto p = static_cast<std::size_t>(topology.jointParent[j]);
+    const auto c = static_cast<std::size_t>(topology.jointChild[j]);
+    const Vec3<S> from_parent = fits[p].rotation * calibration_.jointInParent[j] + fits[p].translation;
+    const Vec3<S> from_child = fits[c].rotation * calibration_.jointInChild[j] + fits[c].translation;
+    Vec3<S> position;
+    if (active[p] && active[c])
+      position = S(0.5) * (from_parent + from_child);
+    else if (active[p])
+      position = from_parent;
+    else if (active[c])
+      position = from_child;
+    else
+      continue;
+    const int grand = topology.proximalJoint[p];
+    if (options_.refineKeepBoneLengths && grand >= 0 &&
+        pose.joints[static_cast<std::size_t>(grand)].quality == Quality::Calculated) {
+      const Vec3<S>& from = pose.joints[static_cast<std::size_t>(grand)].position;
+      const Vec3<S> direction = position - from;
+      const S length = direction.norm();
+      if (length > S(1e-9)) position = from + direction * (calibration_.boneLength[j] / length);
+    }
+    joint.position = position;
+  }
+}
+
+template <class S, class Topology, class Rotation>
 Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
                                                  Pose& pose) const noexcept {
   constexpr S nan = std::numeric_limits<S>::quiet_NaN();
@@ -472,6 +522,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     usable[l] = true;
     limb_quality[l] = Quality::Calculated;
   }
+
+  if (options_.refineSkeleton) refine(points, fits, usable, pose);
 
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
     LimbState<S>& limb = pose.limbs[l];

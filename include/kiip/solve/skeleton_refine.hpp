@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: MIT
+// The joint-constrained refinement of the per-frame solve (issue 12, opt-in through
+// SolveOptions::refineSkeleton): after every limb has been fitted on its own, a few
+// Gauss-Newton steps over all limb poses at once pull neighbouring fits together at their
+// shared joints, so that each joint is placed from every marker of its limbs' chain.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include <Eigen/Cholesky>
+
+#include "kiip/calibration/calibration.hpp"
+#include "kiip/rotation/concept.hpp"
+#include "kiip/topology/traits.hpp"
+
+namespace kiip {
+
+/// The weights of one refinement, in units of 1 / (1 mm)² so that the normal equations stay
+/// near 1 whatever the scalar: a limb's markers weigh (1 mm)² / σ_m², a joint's gap
+/// (1 mm)² / σ_j² (0: the joint has no term).
+template <class S, std::size_t LimbCapacity, std::size_t JointCapacity>
+struct SkeletonWeights {
+  std::array<S, LimbCapacity> marker{};
+  std::array<S, JointCapacity> joint{};
+};
+
+namespace detail {
+
+template <class S>
+Mat3<S> skew(const Vec3<S>& v) noexcept {
+  Mat3<S> m;
+  m << S(0), -v.z(), v.y(), v.z(), S(0), -v.x(), -v.y(), v.x(), S(0);
+  return m;
+}
+
+/// exp([w]x): Rodrigues' formula, with its series below an angle where sin θ / θ rounds.
+template <class S>
+Mat3<S> rotationExp(const Vec3<S>& w) noexcept {
+  const S theta2 = w.squaredNorm();
+  const Mat3<S> k = skew(w);
+  S a, b;
+  if (theta2 < S(1e-8)) {
+    a = S(1) - theta2 / S(6);
+    b = S(0.5) - theta2 / S(24);
+  } else {
+    const S theta = std::sqrt(theta2);
+    a = std::sin(theta) / theta;
+    b = (S(1) - std::cos(theta)) / theta2;
+  }
+  return Mat3<S>::Identity() + a * k + b * (k * k);
+}
+
+/// J^T J and J^T r of one point term with Jacobian J = [-[a]x, I] (a: the point's offset
+/// from its limb's pivot, r its residual), weighted: what a marker or one side of a joint
+/// gap adds to its limb's 6x6 block.
+template <class S>
+void addPointTerm(const Vec3<S>& a, const Vec3<S>& r, S w, Eigen::Matrix<S, 6, 6>& h,
+                  Eigen::Matrix<S, 6, 1>& rhs) noexcept {
+  const Mat3<S> ax = skew(a);
+  h.template topLeftCorner<3, 3>() += w * (Mat3<S>::Identity() * a.squaredNorm() - a * a.transpose());
+  h.template topRightCorner<3, 3>() += w * ax;
+  h.template bottomLeftCorner<3, 3>() -= w * ax;
+  h.template bottomRightCorner<3, 3>() += w * Mat3<S>::Identity();
+  rhs.template head<3>() -= w * a.cross(r);
+  rhs.template tail<3>() -= w * r;
+}
+
+}  // namespace detail
+
+/// Refines `fits` (in and out) of the limbs marked `active` by Gauss-Newton on
+///   Σ_limbs Σ_visible markers w_l |R_l t_i + d_l − z_i|² + Σ_joints w_j |R_p c_p + d_p − R_c c_c − d_c|²
+/// (a soft joint constraint; w_j large makes it nearly hard), started from the fits given.
+/// Each step moves every active limb by a small rotation about its pivot (its template
+/// centroid, as fitted) and a translation: 6 unknowns per limb. The normal matrix has one
+/// 6x6 block per limb and one off-diagonal block per joint term, the tree of the topology,
+/// so it is factorised without fill-in by eliminating each limb into its parent, leaves
+/// first (block Cholesky in the reverse of limbOrder), then solved root first. A joint term
+/// needs both its limbs active, the joint calibrated and w_j > 0; a limb whose proximal
+/// joint has no term starts a subtree of its own. A limb needs no marker of its own when its
+/// joint terms hold it (`damping` on each step keeps a direction nothing holds, such as a
+/// marker-less limb's spin about its bone, where it is).
+/// \return the steps taken (at most `iterations`; fewer once a step moves no point by more
+///   than `tolerance` metres), or -1 when a block was not positive definite (the fits are
+///   then as given). Noise-free data with a consistent calibration: every fit is already the
+///   optimum, the first step is zero and the fits do not change. noexcept, never allocates.
+template <class S, class Topology, int N, std::size_t L, std::size_t J>
+int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
+                   const Calibration<S, Topology>& calibration,
+                   const std::array<LimbPoints<S, N>, L>& points,
+                   const SkeletonWeights<S, L, J>& weights, const std::array<bool, L>& active,
+                   std::array<RigidFit<S>, L>& fits, int iterations, S tolerance = S(1e-9),
+                   S damping = S(1e-6)) noexcept {
+  using Mat6 = Eigen::Matrix<S, 6, 6>;
+  using Vec6 = Eigen::Matrix<S, 6, 1>;
+  // Positions in millimetres inside: with weights near 1 the blocks are then near 1 too,
+  // which keeps float's normal equations well scaled.
+  constexpr S mm = S(1000);
+  std::array<Mat6, L> h;
+  std::array<Mat6, L> coupling;  // H(l, parent of l), through l's proximal joint
+  std::array<Vec6, L> rhs;
+  std::array<Vec6, L> step;
+  std::array<bool, L> linked{};
+  std::array<Vec3<S>, L> pivot;
+  std::array<Vec3<S>, L> centroid;  // template centroid of each limb's markers, metres
+  std::array<Eigen::LLT<Mat6>, L> factor;
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    centroid[l].setZero();
+    const int n = points[l].size;
+    for (int i = 0; i < n; ++i) centroid[l] += points[l].reference[static_cast<std::size_t>(i)];
+    if (n > 0) centroid[l] /= static_cast<S>(n);
+  }
+  std::array<RigidFit<S>, L> start = fits;
+  int taken = 0;
+  for (; taken < iterations; ++taken) {
+    for (std::size_t l = 0; l < topology.limbCount; ++l) {
+      if (!active[l]) continue;
+      const RigidFit<S>& fit = fits[l];
+      pivot[l] = (fit.rotation * centroid[l] + fit.translation) * mm;
+      h[l].setZero();
+      // Rotation in radians against translation in mm: a limb's scale (100 mm) squared.
+      h[l].diagonal() << Vec3<S>::Constant(damping * S(1e4)), Vec3<S>::Constant(damping);
+      rhs[l].setZero();
+      linked[l] = false;
+      const LimbPoints<S, N>& p = points[l];
+      const S w = weights.marker[l];
+      for (int i = 0; i < p.size; ++i) {
+        const auto slot = static_cast<std::size_t>(i);
+        if (!p.visible[slot]) continue;
+        const Vec3<S> at = (fit.rotation * p.reference[slot] + fit.translation) * mm;
+        detail::addPointTerm(Vec3<S>(at - pivot[l]), Vec3<S>(at - p.observed[slot] * mm), w, h[l],
+                             rhs[l]);
+      }
+    }
+    for (std::size_t j = 0; j < topology.jointCount; ++j) {
+      const auto parent = static_cast<std::size_t>(topology.jointParent[j]);
+      const auto child = static_cast<std::size_t>(topology.jointChild[j]);
+      const S w = weights.joint[j];
+      if (!(w > S(0)) || !active[parent] || !active[child] || !calibration.jointCalibrated[j])
+        continue;
+      const Vec3<S> from_parent =
+          (fits[parent].rotation * calibration.jointInParent[j] + fits[parent].translation) * mm;
+      const Vec3<S> from_child =
+          (fits[child].rotation * calibration.jointInChild[j] + fits[child].translation) * mm;
+      const Vec3<S> gap = from_parent - from_child;
+      const Vec3<S> a = from_parent - pivot[parent];
+      const Vec3<S> c = from_child - pivot[child];
+      // gap' = gap + Jp δp − Jc δc with Jp = [−[a]x, I], Jc = [−[c]x, I].
+      detail::addPointTerm(a, gap, w, h[parent], rhs[parent]);
+      detail::addPointTerm(c, Vec3<S>(-gap), w, h[child], rhs[child]);
+      Eigen::Matrix<S, 3, 6> jp, jc;
+      jp << -detail::skew(a), Mat3<S>::Identity();
+      jc << -detail::skew(c), Mat3<S>::Identity();
+      coupling[child] = -w * jc.transpose() * jp;
+      linked[child] = true;
+    }
+    // Leaves first: each limb's block is factorised and its Schur complement folded into
+    // its parent's, which a tree does without fill-in.
+    for (std::size_t i = topology.limbCount; i-- > 0;) {
+      const auto l = static_cast<std::size_t>(topology.limbOrder[i]);
+      if (!active[l]) continue;
+      factor[l].compute(h[l]);
+      if (factor[l].info() != Eigen::Success) {
+        fits = start;
+        return -1;
+      }
+      if (!linked[l]) continue;
+      const auto parent = static_cast<std::size_t>(topology.parentLimb[l]);
+      const Mat6 x = factor[l].solve(coupling[l]);
+      h[parent].noalias() -= coupling[l].transpose() * x;
+      rhs[parent].noalias() -= x.transpose() * rhs[l];
+    }
+    S largest = S(0);
+    for (std::size_t i = 0; i < topology.limbCount; ++i) {
+      const auto l = static_cast<std::size_t>(topology.limbOrder[i]);
+      if (!active[l]) continue;
+      Vec6 b = rhs[l];
+      if (linked[l]) b.noalias() -= coupling[l] * step[static_cast<std::size_t>(topology.parentLimb[l])];
+      step[l] = factor[l].solve(b);
+      // How far the step moves a point 100 mm from the pivot, in mm.
+      largest = std::max(largest, step[l].template tail<3>().norm() +
+                                      S(100) * step[l].template head<3>().norm());
+    }
+    if (std::isnan(largest)) {  // leave the fits as they were
+      fits = start;
+      return -1;
+    }
+    for (std::size_t l = 0; l < topology.limbCount; ++l) {
+      if (!active[l]) continue;
+      RigidFit<S>& fit = fits[l];
+      const Mat3<S> turn = detail::rotationExp(Vec3<S>(step[l].template head<3>()));
+      const Vec3<S> o = pivot[l] / mm;
+      fit.rotation = turn * fit.rotation;
+      fit.translation = turn * (fit.translation - o) + o + step[l].template tail<3>() / mm;
+    }
+    if (largest <= tolerance * mm) {
+      ++taken;
+      break;
+    }
+  }
+  // The fits' RMS over their own visible markers, as a fit reports it.
+  for (std::size_t l = 0; l < topology.limbCount; ++l) {
+    if (!active[l]) continue;
+    const LimbPoints<S, N>& p = points[l];
+    S sum = S(0);
+    int n = 0;
+    for (int i = 0; i < p.size; ++i) {
+      const auto slot = static_cast<std::size_t>(i);
+      if (!p.visible[slot]) continue;
+      sum += (fits[l].rotation * p.reference[slot] + fits[l].translation - p.observed[slot])
+                 .squaredNorm();
+      ++n;
+    }
+    if (n > 0) fits[l].rms = std::sqrt(sum / static_cast<S>(n));
+  }
+  return taken;
+}
+
+}  // namespace kiip
