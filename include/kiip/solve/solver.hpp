@@ -64,14 +64,17 @@ struct SolveOptions {
   /// refined poses (the midpoint of their two limbs' estimates) and the limbs report the
   /// refined transforms. Which joints are Calculated does not change.
   bool refineSkeleton = false;
-  /// Gauss-Newton steps at most (fewer once a step moves nothing by more than 1 nm).
+  /// Gauss-Newton steps at most (fewer once a step moves nothing by more than 1 nm). The
+  /// independent fits start close: one step measured within 0.002 mm of three.
   int refineIterations = 3;
   /// The SD of a joint's gap between its two limbs' estimates that the model allows (mm per
-  /// coordinate): calibration error and soft tissue. Small makes the joint nearly rigid.
-  double refineJointSigmaMm = 0.3;
+  /// coordinate): calibration error and soft tissue. Small makes the joint nearly rigid;
+  /// 0.1 and 0.01 measured alike and best at 1 mm marker noise, 0.3 within 1 %, 3 no gain
+  /// (docs/accuracy.md, "Joint-constrained refinement").
+  double refineJointSigmaMm = 0.1;
   /// A limb takes part with at least this many of its own visible markers (0: every limb
   /// with a transform, a limb fitted from its joints alone included, carried by its joint
-  /// terms).
+  /// terms). With dropout and occlusions 0 measured best: 2 and 3 leave more error.
   int refineMinMarkers = 0;
   /// After the refinement, walk from the root again keeping each bone at its calibrated
   /// length (as keepBoneLengths does for the unrefined joints).
