@@ -98,14 +98,22 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
   // Positions in millimetres inside: with weights near 1 the blocks are then near 1 too,
   // which keeps float's normal equations well scaled.
   constexpr S mm = S(1000);
+  using Mat36 = Eigen::Matrix<S, 3, 6>;
+  using Mat64 = Eigen::Matrix<S, 6, 4>;
   std::array<Mat6, L> h;
-  std::array<Mat6, L> coupling;  // H(l, parent of l), through l's proximal joint
   std::array<Vec6, L> rhs;
   std::array<Vec6, L> step;
+  // A limb's proximal joint term, gap' = gap + Jp δ_parent − Jc δ_l: its two Jacobians and
+  // weight. The coupling block H(l, parent) = −w Jc^T Jp has rank 3, so eliminating l needs
+  // H_ll⁻¹ against Jc^T and the right-hand side only (`solved`: 6x3 and 6x1 side by side).
+  std::array<Mat36, L> jp;
+  std::array<Mat36, L> jc;
+  std::array<S, L> wj{};
+  std::array<Mat64, L> solved;
   std::array<bool, L> linked{};
   std::array<Vec3<S>, L> pivot;
   std::array<Vec3<S>, L> centroid;  // template centroid of each limb's markers, metres
-  std::array<Eigen::LLT<Mat6>, L> factor;
+  Eigen::LLT<Mat6> factor;
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
     centroid[l].setZero();
     const int n = points[l].size;
@@ -119,20 +127,39 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       if (!active[l]) continue;
       const RigidFit<S>& fit = fits[l];
       pivot[l] = (fit.rotation * centroid[l] + fit.translation) * mm;
-      h[l].setZero();
-      // Rotation in radians against translation in mm: a limb's scale (100 mm) squared.
-      h[l].diagonal() << Vec3<S>::Constant(damping * S(1e4)), Vec3<S>::Constant(damping);
-      rhs[l].setZero();
       linked[l] = false;
+      // The markers' terms summed first (Σ a, Σ a aᵀ, Σ a × r, Σ r), then put into the block
+      // once: J = [−[a]x, I] per marker gives H = w [Σ|a|² I − Σ a aᵀ, [Σa]x; −[Σa]x, n I].
       const LimbPoints<S, N>& p = points[l];
-      const S w = weights.marker[l];
+      Vec3<S> sum_a = Vec3<S>::Zero(), sum_r = Vec3<S>::Zero(), sum_axr = Vec3<S>::Zero();
+      Mat3<S> sum_aa = Mat3<S>::Zero();
+      int n = 0;
       for (int i = 0; i < p.size; ++i) {
         const auto slot = static_cast<std::size_t>(i);
         if (!p.visible[slot]) continue;
         const Vec3<S> at = (fit.rotation * p.reference[slot] + fit.translation) * mm;
-        detail::addPointTerm(Vec3<S>(at - pivot[l]), Vec3<S>(at - p.observed[slot] * mm), w, h[l],
-                             rhs[l]);
+        const Vec3<S> a = at - pivot[l];
+        const Vec3<S> r = at - p.observed[slot] * mm;
+        sum_a += a;
+        sum_r += r;
+        sum_axr += a.cross(r);
+        sum_aa.noalias() += a * a.transpose();
+        ++n;
       }
+      const S w = weights.marker[l];
+      const Mat3<S> ax = detail::skew(sum_a);
+      Mat6& block = h[l];
+      block.template topLeftCorner<3, 3>() =
+          w * (Mat3<S>::Identity() * sum_aa.trace() - sum_aa) +
+          Mat3<S>::Identity() * (damping * S(1e4));  // radians against mm: a 100 mm lever
+      block.template topRightCorner<3, 3>() = w * ax;
+      block.template bottomLeftCorner<3, 3>() = -w * ax;
+      block.template bottomRightCorner<3, 3>() =
+          Mat3<S>::Identity() * (w * static_cast<S>(n) + damping);
+      // Fixed-size halves, not a comma initializer: its run-time-sized blocks let gcc 12 read
+      // a Vec3<float> with a 4-float load (-Warray-bounds).
+      rhs[l].template head<3>() = -w * sum_axr;
+      rhs[l].template tail<3>() = -w * sum_r;
     }
     for (std::size_t j = 0; j < topology.jointCount; ++j) {
       const auto parent = static_cast<std::size_t>(topology.jointParent[j]);
@@ -150,35 +177,43 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       // gap' = gap + Jp δp − Jc δc with Jp = [−[a]x, I], Jc = [−[c]x, I].
       detail::addPointTerm(a, gap, w, h[parent], rhs[parent]);
       detail::addPointTerm(c, Vec3<S>(-gap), w, h[child], rhs[child]);
-      Eigen::Matrix<S, 3, 6> jp, jc;
-      jp << -detail::skew(a), Mat3<S>::Identity();
-      jc << -detail::skew(c), Mat3<S>::Identity();
-      coupling[child] = -w * jc.transpose() * jp;
+      jp[child] << -detail::skew(a), Mat3<S>::Identity();
+      jc[child] << -detail::skew(c), Mat3<S>::Identity();
+      wj[child] = w;
       linked[child] = true;
     }
     // Leaves first: each limb's block is factorised and its Schur complement folded into
-    // its parent's, which a tree does without fill-in.
+    // its parent's, which a tree does without fill-in. With C = H(l, p) = −w Jc^T Jp:
+    // H_pp −= Cᵀ H_ll⁻¹ C = w² Jpᵀ (Jc H_ll⁻¹ Jcᵀ) Jp and b_p −= Cᵀ H_ll⁻¹ b_l = −w Jpᵀ Jc H_ll⁻¹ b_l.
     for (std::size_t i = topology.limbCount; i-- > 0;) {
       const auto l = static_cast<std::size_t>(topology.limbOrder[i]);
       if (!active[l]) continue;
-      factor[l].compute(h[l]);
-      if (factor[l].info() != Eigen::Success) {
+      factor.compute(h[l]);
+      if (factor.info() != Eigen::Success) {
         fits = start;
         return -1;
       }
-      if (!linked[l]) continue;
+      if (!linked[l]) {
+        solved[l].col(3) = factor.solve(rhs[l]);
+        continue;
+      }
+      solved[l] << jc[l].transpose(), rhs[l];
+      factor.solveInPlace(solved[l]);
       const auto parent = static_cast<std::size_t>(topology.parentLimb[l]);
-      const Mat6 x = factor[l].solve(coupling[l]);
-      h[parent].noalias() -= coupling[l].transpose() * x;
-      rhs[parent].noalias() -= x.transpose() * rhs[l];
+      const Eigen::Matrix<S, 3, 4> reduced = jc[l] * solved[l];
+      const S w = wj[l];
+      h[parent].noalias() -= (w * w) * jp[l].transpose() * (reduced.template leftCols<3>() * jp[l]);
+      rhs[parent].noalias() += w * jp[l].transpose() * reduced.col(3);
     }
+    // Root first: δ_l = H_ll⁻¹ (b_l − C δ_p) = H_ll⁻¹ b_l + w H_ll⁻¹ Jcᵀ (Jp δ_p).
     S largest = S(0);
     for (std::size_t i = 0; i < topology.limbCount; ++i) {
       const auto l = static_cast<std::size_t>(topology.limbOrder[i]);
       if (!active[l]) continue;
-      Vec6 b = rhs[l];
-      if (linked[l]) b.noalias() -= coupling[l] * step[static_cast<std::size_t>(topology.parentLimb[l])];
-      step[l] = factor[l].solve(b);
+      step[l] = solved[l].col(3);
+      if (linked[l])
+        step[l].noalias() += wj[l] * solved[l].template leftCols<3>() *
+                             (jp[l] * step[static_cast<std::size_t>(topology.parentLimb[l])]);
       // How far the step moves a point 100 mm from the pivot, in mm.
       largest = std::max(largest, step[l].template tail<3>().norm() +
                                       S(100) * step[l].template head<3>().norm());
