@@ -65,8 +65,9 @@ struct SolveOptions {
   /// refined transforms. Which joints are Calculated does not change.
   bool refineSkeleton = false;
   /// Gauss-Newton steps at most (fewer once a step moves nothing by more than 1 nm). The
-  /// independent fits start close: one step measured within 0.002 mm of three.
-  int refineIterations = 3;
+  /// independent fits start close: one step measured within 0.002 mm of three, at less than
+  /// half their cost.
+  int refineIterations = 1;
   /// The SD of a joint's gap between its two limbs' estimates that the model allows (mm per
   /// coordinate): calibration error and soft tissue. Small makes the joint nearly rigid;
   /// 0.1 and 0.01 measured alike and best at 1 mm marker noise, 0.3 within 1 %, 3 no gain

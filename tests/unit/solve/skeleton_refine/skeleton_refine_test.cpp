@@ -125,7 +125,7 @@ Comparison compare(const ActorOptions& actor_options, const std::vector<kiip::So
   return out;
 }
 
-kiip::SolveOptions refined(double sigma_mm = 0.1, int iterations = 3, int min_markers = 0,
+kiip::SolveOptions refined(double sigma_mm = 0.1, int iterations = 1, int min_markers = 0,
                            bool keep_lengths = false) {
   kiip::SolveOptions o;
   o.refineSkeleton = true;
@@ -325,9 +325,9 @@ std::vector<Row> gridRows() {
 
 BOOST_AUTO_TEST_CASE(refinement_grid, *boost::unit_test::disabled()) {
   const std::vector<kiip::SolveOptions> options = {kiip::SolveOptions{}, refined(),
-                                                    refined(0.3), refined(1.0)};
-  const std::vector<std::string> labels = {"raw", "refined", "refined, sigma 0.3",
-                                           "refined, sigma 1"};
+                                                    refined(0.1, 3), refined(0.3)};
+  const std::vector<std::string> labels = {"raw", "refined", "refined, 3 steps",
+                                           "refined, sigma 0.3"};
   BOOST_TEST_MESSAGE("| case | rotation | solve | mean, all runs | mean, worst run | max | coverage %, worst run | runs below raw |");
   printGrid<SvdRotation>(gridRows(), options, labels);
   printGrid<TriangleRotation>(gridRows(), options, labels);
@@ -337,13 +337,13 @@ BOOST_AUTO_TEST_CASE(refinement_grid, *boost::unit_test::disabled()) {
 // steps, limbs with few markers left out, the bone-length walk after the refinement.
 BOOST_AUTO_TEST_CASE(refinement_alternatives, *boost::unit_test::disabled()) {
   const std::vector<kiip::SolveOptions> options = {
-      kiip::SolveOptions{}, refined(0.3),         refined(0.01),  refined(0.1),
-      refined(1.0),         refined(3.0),         refined(0.3, 1), refined(0.3, 3, 2),
+      kiip::SolveOptions{}, refined(0.3, 3),      refined(0.01, 3), refined(0.1, 3),
+      refined(1.0, 3),      refined(3.0, 3),      refined(0.3, 1), refined(0.3, 3, 2),
       refined(0.3, 3, 3),   refined(0.3, 3, 0, true), refined(0.1, 1)};
   const std::vector<std::string> labels = {"raw",        "sigma 0.3",      "sigma 0.01",
                                            "sigma 0.1",  "sigma 1",        "sigma 3",
-                                           "1 step",     "min 2 markers",  "min 3 markers",
-                                           "bone walk",  "sigma 0.1, 1 step"};
+                                           "sigma 0.3, 1 step", "min 2 markers", "min 3 markers",
+                                           "bone walk",  "sigma 0.1, 1 step (default)"};
   std::vector<Row> rows = gridRows();
   rows.erase(rows.begin() + 3, rows.end());
   printGrid<SvdRotation>(rows, options, labels);
