@@ -111,6 +111,9 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
   std::array<S, L> wj{};
   std::array<Mat64, L> solved;
   std::array<bool, L> linked{};
+  // The parent limb of a linked limb, from its joint: never topology.parentLimb's -1 for the
+  // root, which gcc cannot see is unreachable behind `linked` (-Warray-bounds).
+  std::array<std::size_t, L> up{};
   std::array<Vec3<S>, L> pivot;
   std::array<Vec3<S>, L> centroid;  // template centroid of each limb's markers, metres
   Eigen::LLT<Mat6> factor;
@@ -180,6 +183,7 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       jp[child] << -detail::skew(a), Mat3<S>::Identity();
       jc[child] << -detail::skew(c), Mat3<S>::Identity();
       wj[child] = w;
+      up[child] = parent;
       linked[child] = true;
     }
     // Leaves first: each limb's block is factorised and its Schur complement folded into
@@ -199,7 +203,7 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       }
       solved[l] << jc[l].transpose(), rhs[l];
       factor.solveInPlace(solved[l]);
-      const auto parent = static_cast<std::size_t>(topology.parentLimb[l]);
+      const std::size_t parent = up[l];
       const Eigen::Matrix<S, 3, 4> reduced = jc[l] * solved[l];
       const S w = wj[l];
       h[parent].noalias() -= (w * w) * jp[l].transpose() * (reduced.template leftCols<3>() * jp[l]);
@@ -213,7 +217,7 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       step[l] = solved[l].col(3);
       if (linked[l])
         step[l].noalias() += wj[l] * solved[l].template leftCols<3>() *
-                             (jp[l] * step[static_cast<std::size_t>(topology.parentLimb[l])]);
+                             (jp[l] * step[up[l]]);
       // How far the step moves a point 100 mm from the pivot, in mm.
       largest = std::max(largest, step[l].template tail<3>().norm() +
                                       S(100) * step[l].template head<3>().norm());
