@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/rotation/rotation.hpp>
+#include <kiip/topology/runtime.hpp>
 
 #include <algorithm>
 #include <array>
@@ -249,6 +250,57 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_refined_frame_path_never_allocates, S, Scalars
     (void)triangle.solve(frame, pose);
   }
   BOOST_TEST(allocations.count() == 0);
+}
+
+// The refinement reads the topology through its traits only, so FullBody loaded at run time
+// (capacities above its counts) refines exactly as the compile-time FullBody does.
+BOOST_AUTO_TEST_CASE(a_runtime_topology_refines_as_the_compile_time_one) {
+  using Roomy = kiip::RuntimeTopology<32, 256, 8>;
+  const kiip::synth::Actor actor({.gymSeconds = 8, .performanceSeconds = 2, .noiseMm = 1.0,
+                                  .dropout = 0.1, .occlusions = 1});
+  kiip::MarkerFrame<double, 62> base;
+  actor.frame(actor.basePoseFrame(), base);
+  const auto gym = kiip::synth::gymFrames<double>(actor);
+  kiip::Calibration<double, FullBody> fixed;
+  kiip::CalibrationReport<FullBody> report;
+  BOOST_TEST_REQUIRE(kiip::calibrate<SvdRotation>(
+      base, std::span<const kiip::MarkerFrame<double, 62>>(gym), fixed, report).isOk());
+  // The same calibration, copied into the run-time topology's arrays.
+  kiip::Calibration<double, Roomy> runtime(Roomy::of<FullBody>());
+  for (std::size_t m = 0; m < 62; ++m) runtime.markerTemplate[m] = fixed.markerTemplate[m];
+  for (std::size_t j = 0; j < 16; ++j) {
+    runtime.jointInParent[j] = fixed.jointInParent[j];
+    runtime.jointInChild[j] = fixed.jointInChild[j];
+    runtime.boneLength[j] = fixed.boneLength[j];
+    runtime.jointCalibrated[j] = fixed.jointCalibrated[j];
+  }
+  for (std::size_t l = 0; l < 17; ++l) {
+    runtime.anatomicalFrame[l] = fixed.anatomicalFrame[l];
+    runtime.limbLength[l] = fixed.limbLength[l];
+    runtime.typicalResidual[l] = fixed.typicalResidual[l];
+  }
+  const kiip::ActorSolver<double, FullBody, SvdRotation> fixed_solver(fixed, refined());
+  const kiip::ActorSolver<double, Roomy, SvdRotation> runtime_solver(runtime, refined());
+  kiip::ActorPose<double, FullBody> fixed_pose;
+  kiip::ActorPose<double, Roomy> runtime_pose;
+  kiip::MarkerFrame<double, 62> frame;
+  kiip::MarkerFrame<double, Roomy::markerCapacity> wide;
+  double largest = 0.0;
+  for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); ++k) {
+    actor.frame(k, frame);
+    for (std::size_t m = 0; m < 62; ++m) wide.markers[m] = frame.markers[m];
+    wide.count = 62;
+    wide.time = frame.time;
+    (void)fixed_solver.solve(frame, fixed_pose);
+    (void)runtime_solver.solve(wide, runtime_pose);
+    for (std::size_t j = 0; j < 16; ++j) {
+      BOOST_TEST((runtime_pose.joints[j].quality == fixed_pose.joints[j].quality));
+      if (fixed_pose.joints[j].quality == Quality::Calculated)
+        largest = std::max(largest,
+                           (runtime_pose.joints[j].position - fixed_pose.joints[j].position).norm() * 1e3);
+    }
+  }
+  BOOST_TEST(largest <= 1e-9, "largest difference " << largest << " mm");
 }
 
 // The grid of docs/accuracy.md, "Joint-constrained refinement": run by name, about a minute
