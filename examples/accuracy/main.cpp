@@ -689,12 +689,13 @@ struct HarderRun {
 };
 
 /// Calibrates on `calibration_actor`'s base pose (searched for) and gym, then solves
-/// `actor`'s performance (raw, or through the causal filter) against its ground truth.
+/// `actor`'s performance (raw, or through the causal filter; with or without the solver's
+/// joint-constrained refinement) against its ground truth.
 /// The two actors differ at most in their noise: a noise-free twin gives the perfect
 /// calibration of the same body, motion and artefact.
 template <class Rotation>
 HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& calibration_actor,
-                    bool causal) {
+                    bool causal, bool refine) {
   using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
   HarderRun run;
   const Shown topology = kiip::synth::shownTopology(actor);
@@ -719,7 +720,9 @@ HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& c
     run.failure = std::string(s.reason());
     return run;
   }
-  const kiip::ActorSolver<double, Shown, Rotation> solver(calibration);
+  kiip::SolveOptions solve_options;
+  solve_options.refineSkeleton = refine;
+  const kiip::ActorSolver<double, Shown, Rotation> solver(calibration, solve_options);
   kiip::filter::CausalFilter<double, Shown> filter({}, {}, topology);
   kiip::ActorPose<double, Shown> pose;
   Frame frame;
@@ -774,6 +777,7 @@ struct HarderCase {
   Realism realism;
   bool perfectCalibration = false;
   bool causal = false;
+  bool refine = false;  ///< SolveOptions::refineSkeleton (kiip solve --refine)
 };
 
 constexpr std::array<double, 3> harder_heights{1.55, 1.75, 1.95};
@@ -794,7 +798,7 @@ HarderAggregate harderSweep(const HarderCase& c, int seeds) {
       clean.noiseMm = 0.0;
       const kiip::synth::Actor twin(clean);
       const HarderRun run =
-          runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal);
+          runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal, c.refine);
       ++a.runs;
       if (!run.ok) {
         ++a.failed;
@@ -819,7 +823,8 @@ HarderAggregate harderSweep(const HarderCase& c, int seeds) {
   return a;
 }
 
-void printHarderTables(int seeds) {
+/// `only`: print the rows whose name contains it (all when empty).
+void printHarderTables(int seeds, std::string_view only_rows) {
   std::printf("### The harder actor (issue 12)\n\n");
   std::printf("Seeds 1-%d at heights 1.55, 1.75 and 1.95 m (%d actors per row), each with a 0.5 s\n"
               "lead-in (the base pose is searched for), a 20 s gym and errors over the 10 s\n"
@@ -847,6 +852,9 @@ void printHarderTables(int seeds) {
       {"harder (Realism::harder())", harder},
       {"harder (Realism::harder())", harder, true},
       {"harder, causal filter", harder, false, true},
+      {"generous, refined (--refine)", Realism{}, false, false, true},
+      {"harder, refined (--refine)", harder, false, false, true},
+      {"harder, refined (--refine)", harder, true, false, true},
       {"gym range 1/3 only", only([](Realism& r) { r.gymRangeScale = 1.0 / 3.0; })},
       {"3-8 cm clusters on 15 mm stand-offs only", only([&](Realism& r) {
          r.clusterLimbs = harder.clusterLimbs;
@@ -872,6 +880,7 @@ void printHarderTables(int seeds) {
   };
   std::vector<std::pair<std::string, HarderAggregate>> details;
   for (const HarderCase& c : cases) {
+    if (!only_rows.empty() && std::string_view(c.name).find(only_rows) == std::string_view::npos) continue;
     auto row = [&]<class Rotation>() {
       const HarderAggregate a = harderSweep<Rotation>(c, seeds);
       const std::size_t w = a.worstJoint();
@@ -886,7 +895,7 @@ void printHarderTables(int seeds) {
                   static_cast<int>(worst_frame.size()), worst_frame.data(), a.coverage() * 100.0,
                   met ? "yes" : "**no**");
       if (c.realism.clusterLimbs == harder.clusterLimbs && c.realism.artefact() &&
-          c.realism.asymmetry > 0.0 && !c.causal)
+          c.realism.asymmetry > 0.0 && !c.causal && !c.refine)
         details.emplace_back(std::string(rotationName<Rotation>()) +
                                  (c.perfectCalibration ? ", noise-free calibration" : ", noisy calibration"),
                              a);
@@ -894,6 +903,7 @@ void printHarderTables(int seeds) {
     row.template operator()<SvdRotation>();
     row.template operator()<TriangleRotation>();
   }
+  if (details.empty()) return;
   std::printf("\nThe harder actor per joint: mean error in mm over every run's frames pooled\n"
               "(1 mm noise; the grid above).\n\n| joint |");
   for (const auto& d : details) std::printf(" %s |", d.first.c_str());
@@ -913,18 +923,22 @@ void printHarderTables(int seeds) {
 int main(int argc, char** argv) {
   int seeds = 5;
   bool harder_only = false;
+  std::string_view only_rows;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
       seeds = std::atoi(argv[++i]);
     } else if (arg == "--harder") {
       harder_only = true;
+    } else if (arg == "--rows" && i + 1 < argc) {
+      only_rows = argv[++i];
     } else if (arg == "--help" || arg == "-h") {
-      std::printf("usage: kiip_accuracy [--seeds N] [--harder]\n"
+      std::printf("usage: kiip_accuracy [--seeds N] [--harder [--rows TEXT]]\n"
                   "  Prints the accuracy tables of docs/accuracy.md: the arm-jig experiment and\n"
                   "  the full-body actor over N seeds (default 5) x heights 1.5, 1.75, 2.0 m,\n"
                   "  then the harder actor of issue 12 over N seeds x 1.55, 1.75, 1.95 m.\n"
-                  "  --harder prints the harder actor's tables only.\n");
+                  "  --harder prints the harder actor's tables only; --rows TEXT only its rows\n"
+                  "  whose name contains TEXT (e.g. --rows refined).\n");
       return 0;
     } else {
       std::fprintf(stderr, "kiip_accuracy: unknown argument '%s' (try --help)\n", argv[i]);
@@ -942,7 +956,7 @@ int main(int argc, char** argv) {
     printBodyTables(seeds);
     std::printf("\n");
   }
-  printHarderTables(seeds);
+  printHarderTables(seeds, only_rows);
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
   std::printf("\n(kiip_accuracy ran in %.1f s.)\n", elapsed.count());
   return 0;

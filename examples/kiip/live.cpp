@@ -50,7 +50,7 @@ const char* const liveHelp =
     "                 [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
     "                 [--ws [HOST:]PORT] [--vmc HOST[:PORT]] [--loop] [--speed X]\n"
     "                 [--duration SECONDS] [--up y|z] [--osc-units m|mm]\n"
-    "                 [--filter none|causal]\n"
+    "                 [--filter none|causal] [--refine]\n"
     "\n"
     "Takes labelled markers live, runs the pipeline (base pose, gym capture, calibration,\n"
     "solve, optional retargeting) and serves the results while it runs: Foxglove WebSocket\n"
@@ -85,6 +85,8 @@ const char* const liveHelp =
     "  --filter none|causal     none (default): the raw per-frame solve; causal: every joint\n"
     "                           through constant-acceleration Kalman filters of past frames\n"
     "                           before it is retargeted and served (docs/accuracy.md)\n"
+    "  --refine                 the joint-constrained refinement of every frame (as kiip\n"
+    "                           solve --refine)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
     "  --realtime               run the solve and publish threads SCHED_FIFO (if permitted)\n"
@@ -237,7 +239,7 @@ int runLive(int argc, char** argv) {
                               {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
                               {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
                               {"stall-seconds"}, {"wait-clients"}, {"realtime", false},
-                              {"filter"}};
+                              {"filter"},    {"refine", false}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   const Option& osc_in = option(options, "osc-in");
   if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
@@ -379,6 +381,7 @@ int runLive(int argc, char** argv) {
   queue->forEachSlot([&](LiveFrame& f) { f.character = retarget::CharacterPose<double>(character_joints); });
   SolveLoop solve(shared, *queue, target ? &*target : nullptr, retarget_options, gym_capacity);
   solve.useCausalFilter(causal_filter);
+  solve.useRefinement(option(options, "refine").given);
   if (causal_filter)
     std::printf("filter: causal, %.*s\n", static_cast<int>(filter::causalFilterDescription.size()),
                 filter::causalFilterDescription.data());
@@ -386,7 +389,7 @@ int runLive(int argc, char** argv) {
     auto engine = std::make_unique<Engine>();
     engine->calibration = io::loadCalibration<double, Topology>(*load.value, topologyName);
     engine->generation = 1;
-    engine->solver.emplace(engine->calibration);
+    engine->solver.emplace(engine->calibration, solve.solveOptions());
     if (target) {
       engine->retargeter.emplace(*target, engine->calibration, retarget_options);
       engine->characterPose = engine->retargeter->makePose();

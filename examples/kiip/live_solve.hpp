@@ -63,6 +63,9 @@ class SolveLoop {
   /// --filter causal: every solved pose through the causal filter before it is retargeted
   /// and published. Set-up only (before the first frame).
   void useCausalFilter(bool on) noexcept { filter_on_ = on; }
+  /// --refine: the solver's joint-constrained refinement. Set-up only.
+  void useRefinement(bool on) noexcept { solve_options_.refineSkeleton = on; }
+  [[nodiscard]] const SolveOptions& solveOptions() const noexcept { return solve_options_; }
 
   void planGym(GymPlan plan) {
     plan_ = plan;
@@ -214,7 +217,7 @@ class SolveLoop {
           } else {
             engine->report.basePoseFrame = static_cast<int>(*base);
             engine->generation = generation;
-            engine->solver.emplace(engine->calibration);
+            engine->solver.emplace(engine->calibration, solve_options_);
             if (character_ != nullptr) {
               engine->retargeter.emplace(*character_, engine->calibration, retarget_options_);
               engine->characterPose = engine->retargeter->makePose();
@@ -262,6 +265,7 @@ class SolveLoop {
   std::uint64_t sequence_ = 0;
   ActorPose<double, Topology> pose_;
   bool filter_on_ = false;
+  SolveOptions solve_options_{};
   filter::CausalFilter<double, Topology> causal_filter_;
   std::uint32_t filtered_generation_ = 0;
   decltype(InputFrame::pass) filtered_pass_{};

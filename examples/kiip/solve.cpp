@@ -49,9 +49,9 @@ const char* const solveHelp =
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
     "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
-    "                  [--filter none|causal]\n"
+    "                  [--filter none|causal] [--refine]\n"
     "       kiip solve TAKE... --markerset FILE --load-calibration FILE --out-dir DIR\n"
-    "                  [--rotation svd|triangle] [--up y|z] [--filter none|causal]\n"
+    "                  [--rotation svd|triangle] [--up y|z] [--filter none|causal] [--refine]\n"
     "\n"
     "Calibrates the actor from a gym range of the take, or loads a saved calibration, then\n"
     "solves every frame. Prints the calibration report and a summary: frames solved, joint\n"
@@ -88,6 +88,10 @@ const char* const solveHelp =
     "                           through constant-acceleration Kalman filters (the root\n"
     "                           point, each joint relative to it) that look only at past\n"
     "                           frames (docs/accuracy.md#causal-filter)\n"
+    "  --refine                 the joint-constrained refinement: every frame's limb poses\n"
+    "                           refined together, each joint tying its two limbs (18-28 %\n"
+    "                           lower joint error on the synthetic actor, about 4x the solve's\n"
+    "                           cost; docs/accuracy.md#joint-constrained-refinement-issue-12)\n"
     "  --character CHAR.bvh     retarget the solved actor (FullBody only) onto the character of this BVH\n"
     "                           file (its hierarchy, rest pose from the offsets) and write\n"
     "                           the character to --bvh (y-up, the character's units); the\n"
@@ -320,14 +324,16 @@ struct CharacterTarget {
 
 template <class Rotation, class Topology>
 void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool causal,
-              const Option& joints, const Option& bvh,
+              bool refine, const Option& joints, const Option& bvh,
               const std::optional<CharacterTarget>& target, Report& out,
               const ProgressTarget& where) {
   const io::MarkerTrajectories& t = s.in.trajectories;
   const std::size_t frames = t.frameCount();
   const auto& topology = s.calibration.topology;
   const std::size_t J = topology.jointCount;
-  const ActorSolver<double, Topology, Rotation> solver(s.calibration);
+  SolveOptions solve_options;
+  solve_options.refineSkeleton = refine;
+  const ActorSolver<double, Topology, Rotation> solver(s.calibration, solve_options);
   ActorPose<double, Topology> pose;
   filter::CausalFilter<double, Topology> causal_filter({}, {}, topology);
   FrameOf<Topology> frame;
@@ -443,8 +449,9 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
     }
   if (s.calibrated)
     out.say("  calibration time: %.3f ms\n", s.calibrationMs);
-  out.say("  solve time: %.3f us per frame\n",
-              frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0);
+  out.say("  solve time: %.3f us per frame%s\n",
+              frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0,
+              refine ? " (joint-constrained refinement on)" : "");
   if (causal)
     out.say("  filter: causal, %.*s; %.3f us per frame\n",
             static_cast<int>(filter::causalFilterDescription.size()),
@@ -472,6 +479,7 @@ struct SolveArgs {
   double basePoseSeconds = -1.0;
   std::string rotation = "svd";
   bool causalFilter = false;  ///< --filter causal
+  bool refine = false;        ///< --refine
   Option gym, load, save, joints, bvh, character, roles, noPlanting;
 };
 
@@ -588,9 +596,9 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& given, Report& 
 
   out.flush();
   if (a.rotation == "svd")
-    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.joints, a.bvh, target, out, where);
+    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.refine, a.joints, a.bvh, target, out, where);
   else
-    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.joints, a.bvh, target, out, where);
+    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.refine, a.joints, a.bvh, target, out, where);
   return 0;
 }
 
@@ -655,7 +663,8 @@ int runSolve(int argc, char** argv) {
   std::vector<Option> options{{"markerset"}, {"gym"},  {"load-calibration"}, {"base-pose"},
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
                               {"up"},        {"character"}, {"roles"},
-                              {"no-foot-planting", false}, {"out-dir"}, {"filter"}};
+                              {"no-foot-planting", false}, {"out-dir"}, {"filter"},
+                              {"refine", false}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
   const Option& out_dir = option(options, "out-dir");
@@ -685,6 +694,7 @@ int runSolve(int argc, char** argv) {
   }
   a.up = upOption(option(options, "up"));
   a.causalFilter = filterOption(option(options, "filter"));
+  a.refine = option(options, "refine").given;
   for (const std::string& input : positional)
     if (extensionOf(input) != "c3d" && extensionOf(input) != "trc")
       throw UsageError("'" + input + "': the input must be a .c3d or .trc file");

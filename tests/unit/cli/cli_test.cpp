@@ -434,6 +434,32 @@ BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_error_and_leaves_the_same_cell
   }
 }
 
+BOOST_AUTO_TEST_CASE(the_refinement_lowers_the_error_and_leaves_the_same_cells_empty) {
+  // --refine (SolveOptions::refineSkeleton) in the tool, on a noisy take and on one with
+  // dropout and occlusions: closer to the truth, the same joint-frames calculated.
+  for (const std::string file : {"noisy.trc", "occluded_noisy.trc"}) {
+    BOOST_TEST_CONTEXT(file) {
+      synth("noisy.trc", "--noise 1 --seed 2");
+      synth("occluded_noisy.trc", "--occlusions 3 --dropout 0.2 --seed 8 --noise 1");
+      const std::string stem = stemOf(file);
+      const Run raw = solve(file, "_unrefined", "--gym 0:8");
+      const Run refined = solve(file, "_refined", "--gym 0:8 --refine");
+      BOOST_TEST_REQUIRE(raw.code == 0, raw.err);
+      BOOST_TEST_REQUIRE(refined.code == 0, refined.err);
+      BOOST_TEST(!contains(raw.out, "refinement on"));
+      BOOST_TEST(contains(refined.out, "us per frame (joint-constrained refinement on)\n"));
+      const Csv truth = readCsv(at(stem + ".truth.csv"));
+      const Comparison r = compare(readCsv(at(stem + "_unrefined.csv")), truth);
+      const Comparison f = compare(readCsv(at(stem + "_refined.csv")), truth);
+      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): mean " << r.mean() << " mm, max " << r.max
+                              << "; --refine mean " << f.mean() << " mm, max " << f.max);
+      BOOST_TEST(f.empty == r.empty);
+      BOOST_TEST(f.compared == r.compared);
+      BOOST_TEST(f.mean() < 0.9 * r.mean());
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(the_base_pose_is_the_first_complete_frame_asked_for) {
   // A lead-in of 0.5 s hides one marker per frame: the base pose is frame 60.
   synth("leadin.trc", "--lead-in 0.5");
