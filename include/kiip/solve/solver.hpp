@@ -160,6 +160,10 @@ class ActorSolver {
   /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
   S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 
+  /// `position` of joint `joint` moved along the line from its limb's proximal joint to
+  /// the calibrated bone length, when that joint is calculated (keepBoneLengths).
+  Vec3<S> atBoneLength(std::size_t joint, const Vec3<S>& position, const Pose& pose) const noexcept;
+
   /// The joint-constrained refinement (SolveOptions::refineSkeleton) of the fitted limbs,
   /// then the calculated joints placed from the refined poses.
   void refine(const std::array<Points, limbCount>& points, std::array<RigidFit<S>, limbCount>& fits,

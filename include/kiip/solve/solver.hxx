@@ -324,16 +324,21 @@ void ActorSolver<S, Topology, Rotation>::refine(const std::array<Points, limbCou
       position = from_child;
     else
       continue;
-    const int grand = topology.proximalJoint[p];
-    if (options_.refineKeepBoneLengths && grand >= 0 &&
-        pose.joints[static_cast<std::size_t>(grand)].quality == Quality::Calculated) {
-      const Vec3<S>& from = pose.joints[static_cast<std::size_t>(grand)].position;
-      const Vec3<S> direction = position - from;
-      const S length = direction.norm();
-      if (length > S(1e-9)) position = from + direction * (calibration_.boneLength[j] / length);
-    }
-    joint.position = position;
+    joint.position = options_.refineKeepBoneLengths ? atBoneLength(j, position, pose) : position;
   }
+}
+
+template <class S, class Topology, class Rotation>
+Vec3<S> ActorSolver<S, Topology, Rotation>::atBoneLength(std::size_t joint, const Vec3<S>& position,
+                                                          const Pose& pose) const noexcept {
+  const Traits& topology = calibration_.topology;
+  const int grand = topology.proximalJoint[static_cast<std::size_t>(topology.jointParent[joint])];
+  if (grand < 0 || pose.joints[static_cast<std::size_t>(grand)].quality != Quality::Calculated)
+    return position;
+  const Vec3<S>& from = pose.joints[static_cast<std::size_t>(grand)].position;
+  const Vec3<S> direction = position - from;
+  const S length = direction.norm();
+  return length > S(1e-9) ? Vec3<S>(from + direction * (calibration_.boneLength[joint] / length)) : position;
 }
 
 template <class S, class Topology, class Rotation>
@@ -501,16 +506,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     // What is left may still be far less certain than the joint is with every marker seen
     // (a waist from three markers of the upper torso alone, the lower torso occluded).
     if (total * S(options_.maxJointVarianceRatio) < parentWeight_[j] + childWeight_[j]) continue;
-    Vec3<S> position = sum / total;
-    const int grand = topology.proximalJoint[p];
-    if (options_.keepBoneLengths && grand >= 0 &&
-        pose.joints[static_cast<std::size_t>(grand)].quality == Quality::Calculated) {
-      const Vec3<S>& from = pose.joints[static_cast<std::size_t>(grand)].position;
-      const Vec3<S> direction = position - from;
-      const S length = direction.norm();
-      if (length > S(1e-9)) position = from + direction * (calibration_.boneLength[j] / length);
-    }
-    joint.position = position;
+    const Vec3<S> position = sum / total;
+    joint.position = options_.keepBoneLengths ? atBoneLength(j, position, pose) : position;
     joint.quality = Quality::Calculated;
     joint_variance[j] = S(1) / total;
   }
