@@ -180,19 +180,25 @@ kiip::Calibration<double, kiip::FullBody> calibrate(const kiip::MarkerFrame<doub
 
 }  // namespace reference
 
+/// The timed loop of every solve benchmark: `solver` over `frames`, cycled.
+template <class Solver, class FrameList>
+void solveFrames(benchmark::State& state, const Solver& solver, const FrameList& frames) {
+  typename Solver::Pose pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve(frames[k], pose));
+    benchmark::DoNotOptimize(pose);
+    if (++k == frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 template <class S, class Rotation, bool CheckLabels = true>
 void BM_Solve(benchmark::State& state) {
   const auto& s = scene<S>();
   const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(
       s.calibration, kiip::SolveOptions{.checkLabels = CheckLabels});
-  kiip::ActorPose<S, kiip::FullBody> pose;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(solver.solve(s.performance[k], pose));
-    benchmark::DoNotOptimize(pose);
-    if (++k == s.performance.size()) k = 0;
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  solveFrames(state, solver, s.performance);
 }
 
 // The joint-constrained refinement (SolveOptions::refineSkeleton, issue 12) on top of the
@@ -204,14 +210,7 @@ void BM_SolveRefined(benchmark::State& state) {
   options.refineSkeleton = true;
   options.refineIterations = static_cast<int>(state.range(0));
   const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(s.calibration, options);
-  kiip::ActorPose<S, kiip::FullBody> pose;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(solver.solve(s.performance[k], pose));
-    benchmark::DoNotOptimize(pose);
-    if (++k == s.performance.size()) k = 0;
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  solveFrames(state, solver, s.performance);
 }
 
 // Every frame spoiled by one label error (the four kinds in turn, 50 mm jumps): the check's
@@ -227,14 +226,7 @@ void BM_SolveLabelErrors(benchmark::State& state) {
     return frames;
   }();
   const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(s.calibration);
-  kiip::ActorPose<S, kiip::FullBody> pose;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(solver.solve(spoiled[k], pose));
-    benchmark::DoNotOptimize(pose);
-    if (++k == spoiled.size()) k = 0;
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  solveFrames(state, solver, spoiled);
 }
 
 void BM_SolveReference(benchmark::State& state) {
