@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Reading marker files at the speed of the disk: Kiip's C3D readers (whole file, and the
-// streaming reader frame by frame) and its TRC reader, each on a file in the page cache,
+// Reading marker files at the speed of the disk: Kiip's C3D and TRC readers (whole file,
+// and the streaming readers frame by frame), each on a file in the page cache,
 // beside a plain reference reader written here the first way that comes to mind (one
 // ifstream read, a memcpy and a push_back per coordinate for C3D; getline, a stringstream
 // and std::stod per cell for TRC). Inputs: a take like `kiip synth --rate 240 --gym 20
@@ -224,6 +224,15 @@ void checkAgreement() {
       ok = ok && (xyz[i] == r || (std::isnan(r) && std::isnan(xyz[i])));
     }
   check(ok, "C3dStreamReader");
+  kiip::io::TrcStreamReader trc_stream(f.trc);
+  ok = true;
+  std::size_t trc_frames = 0;
+  for (; trc_stream.next(std::span<double>(xyz)); ++trc_frames)
+    for (std::size_t i = 0; i < xyz.size(); ++i) {
+      const double r = kiip_c3d.xyz[trc_frames * xyz.size() + i];
+      ok = ok && (xyz[i] == r || (std::isnan(r) && std::isnan(xyz[i])));
+    }
+  check(ok && trc_frames == kFrames, "TrcStreamReader");
   std::fprintf(stderr, "bench_io: C3D %zu bytes, TRC %zu bytes, %zu frames x %zu markers; all readers agree\n",
                f.c3dBytes, f.trcBytes, kFrames, kMarkers);
 }
@@ -270,6 +279,19 @@ void BM_Trc_Kiip(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * f.trcBytes));
 }
 BENCHMARK(BM_Trc_Kiip)->Unit(benchmark::kMillisecond);
+
+void BM_Trc_Kiip_Stream(benchmark::State& state) {
+  const Files& f = files();
+  std::vector<double> xyz(kMarkers * 3);
+  for (auto _ : state) {
+    kiip::io::TrcStreamReader reader(f.trc);
+    double sum = 0.0;
+    while (reader.next(std::span<double>(xyz))) sum += xyz[0];
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * f.trcBytes));
+}
+BENCHMARK(BM_Trc_Kiip_Stream)->Unit(benchmark::kMillisecond);
 
 void BM_Trc_Reference(benchmark::State& state) {
   const Files& f = files();

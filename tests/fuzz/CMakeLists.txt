@@ -24,6 +24,9 @@ set(KIIP_FUZZ_SEEDS_c3d
 set(KIIP_FUZZ_SEEDS_bvh
   bvh/pymo/AV_8Walk_Meredith_HVHA_Rep1.bvh
   bvh/bvh11/131_01.bvh)
+set(KIIP_FUZZ_SEEDS_trc
+  btkdata/TRCSamples/MOTEK/T.trc
+  biobuddy/static.trc)
 
 file(GLOB fuzz_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp")
 foreach(source IN LISTS fuzz_sources)

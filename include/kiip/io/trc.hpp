@@ -9,11 +9,19 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <limits>
+#include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "kiip/config.hpp"
 #include "kiip/core/status.hpp"
@@ -67,13 +75,16 @@ inline bool isMissingCell(std::string_view cell) noexcept {
 }  // namespace detail
 
 namespace detail {
-/// parseTrc's parse, into `out`; false at the first error, recorded in `error`.
-inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_view text,
-                     std::string_view name, TrcHeader* header) {
-  LineCursor lines(text);
+
+/// The header of a TRC text, from the PathFileType line to the coordinate-name line, into
+/// `head` and `out` (rate, units, labels; no samples). `Lines` gives lines one by one as
+/// LineCursor does (next, number); `text_size` is the size of the whole text, which bounds
+/// NumMarkers. False at the first error, recorded in `error`.
+template <class Lines>
+bool parseTrcHeader(ParseError& error, Lines& lines, std::size_t text_size, std::string_view name,
+                    MarkerTrajectories& out, TrcHeader& head) {
   std::string_view line;
   std::vector<std::string_view> cells;
-  TrcHeader head;
 
   auto needLine = [&](std::string_view what) {
     if (!lines.next(line))
@@ -91,8 +102,10 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
 
   if (!needLine("the header keys (DataRate CameraRate NumFrames NumMarkers Units ...)"))
     return false;
-  std::vector<std::string_view> keys;
-  trcCells(line, keys);
+  // The keys are copied: the values line may replace the buffer the keys line is in.
+  std::vector<std::string> keys;
+  trcCells(line, cells);
+  keys.assign(cells.begin(), cells.end());
   if (!needLine("the header values")) return false;
   const std::size_t values_line = lines.number();
   trcCells(line, cells);
@@ -148,7 +161,7 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
                     "unknown Units " + detail::quoted(units_cell) + "; expected mm, cm or m");
   // Each marker needs at least 3 bytes of text per frame ("\t\t\t"); a NumMarkers larger than
   // the whole file is hostile or corrupt and must not size anything.
-  if (head.numMarkers < 0 || static_cast<std::uint64_t>(head.numMarkers) > text.size())
+  if (head.numMarkers < 0 || static_cast<std::uint64_t>(head.numMarkers) > text_size)
     return error.at(name, values_line,
                     "NumMarkers " + detail::quoted(std::to_string(head.numMarkers)) +
                         " is impossible for a file of this size");
@@ -200,72 +213,205 @@ inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_vie
                       "expected the coordinate-name line (X1 Y1 Z1 ...), found "
                       "numbers: is the marker-name line missing?");
   }
+  return true;
+}
 
+/// The common data line, `Frame#<tab>Time<tab>x<tab>y<tab>z...` with an integer Frame#,
+/// plain decimals (scanPlainDecimal) or empty cells, and no more than 3 * `markers`
+/// coordinates (empty cells past them allowed), read in one pass without splitting: true
+/// with the Frame# in `frame` and all of `row` written (3 * `markers` entries: NaN for a
+/// marker with an empty cell, or cut off by the end of the line). False for any other line, whose cells parseTrcRow then reads one by one:
+/// it gives the same values for every line this accepts (a cell is a plain decimal here
+/// exactly when parseDouble takes its scanPlainDecimal path), and for the rest decides,
+/// or names the error. `row` may then be partly written.
+inline bool parseTrcRowFast(std::string_view line, std::size_t markers, double* row,
+                            std::int64_t& frame) noexcept {
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  // Frame#: at most 18 digits (no overflow), as from_chars reads them.
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  const char* const digits = p;
+  std::uint64_t f = 0;  // unsigned: a longer number wraps (and is refused) instead of overflowing
+  while (p != end && static_cast<unsigned>(static_cast<unsigned char>(*p)) - '0' <= 9u)
+    f = f * 10 + static_cast<unsigned>(*p++ - '0');
+  if (p == digits || p - digits > 18 || p == end || *p != '\t') return false;
+  frame = negative ? -static_cast<std::int64_t>(f) : static_cast<std::int64_t>(f);
+  double time = 0.0;
+  p = scanPlainDecimal(p + 1, end, time);
+  if (p == nullptr) return false;
+  if (p != end) {
+    if (*p != '\t') return false;
+    ++p;  // p: the first coordinate cell, or end for a line ending in a tab
+  }
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  std::size_t m = 0;
+  for (; m < markers && p != end; ++m) {
+    double* const xyz = row + 3 * m;  // written in place; all NaN if the marker is missing
+    bool present = true;
+    for (int a = 0; a < 3; ++a) {
+      if (p == end) {  // the line ends inside this marker
+        present = false;
+        break;
+      }
+      if (*p == '\t') {  // an empty cell
+        present = false;
+        ++p;
+        continue;
+      }
+      p = scanPlainDecimal(p, end, xyz[a]);
+      if (p == nullptr) return false;
+      if (p != end) {
+        if (*p != '\t') return false;
+        ++p;
+      }
+    }
+    if (!present) xyz[0] = xyz[1] = xyz[2] = nan;
+  }
+  for (; m < markers; ++m) row[3 * m] = row[3 * m + 1] = row[3 * m + 2] = nan;  // past the line's end
+  // Only tabs may follow (empty cells, dropped at the end of a line).
+  for (; p != end; ++p)
+    if (*p != '\t') return false;
+  return true;
+}
+
+/// One data line read cell by cell (split at tabs, each cell trimmed), with every check and
+/// its error message: true with the Frame# in `frame` and the markers written to `row`
+/// (3 * labels.size() entries, NaN on entry), false with the error in `error`. `line` is
+/// not blank.
+inline bool parseTrcRow(ParseError& error, std::string_view name, std::size_t at,
+                        std::string_view line, std::vector<std::string_view>& cells,
+                        const std::vector<std::string>& labels, double* row,
+                        std::int64_t& frame) {
+  const std::size_t markers = labels.size();
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  splitTabs(line, cells);
+  while (!cells.empty() && trim(cells.back()).empty()) cells.pop_back();
+  if (cells.size() < 2)
+    return error.at(name, at,
+                    "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
+  std::int64_t frame_number = 0;
+  double frame_number_real = 0.0, time = 0.0;
+  const std::string_view frame_cell = trim(cells[0]);
+  if (!parseInteger(frame_cell, frame_number)) {
+    // A few writers print the frame number as "1.000".
+    if (!parseDouble(frame_cell, frame_number_real) || !std::isfinite(frame_number_real) ||
+        frame_number_real != std::floor(frame_number_real) ||
+        std::fabs(frame_number_real) > 9e15)
+      return error.at(name, at,
+                      "Frame#: expected an integer, found " + detail::quoted(frame_cell));
+    frame_number = static_cast<std::int64_t>(frame_number_real);
+  }
+  if (!parseDouble(trim(cells[1]), time) || !std::isfinite(time))
+    return error.at(name, at, "Time: expected a number, found " + detail::quoted(trim(cells[1])));
+  const std::size_t coordinates = cells.size() - 2;
+  if (coordinates > 3 * markers)
+    return error.at(name, at,
+                    "expected 3*" + std::to_string(markers) + " coordinates, found " +
+                        std::to_string(coordinates));
+  frame = frame_number;
+  for (std::size_t m = 0; 3 * m < coordinates; ++m) {
+    double p[3] = {nan, nan, nan};
+    bool missing = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::size_t c = 2 + 3 * m + a;
+      const std::string_view cell = c < cells.size() ? trim(cells[c]) : std::string_view();
+      if (isMissingCell(cell)) {
+        missing = true;
+        continue;
+      }
+      if (!parseDouble(cell, p[a]))
+        return error.at(name, at,
+                        "column " + std::to_string(c + 1) + " (" + labels[m] + " " +
+                            static_cast<char>('X' + a) + "): expected a number, found " +
+                            detail::quoted(cell));
+      if (!std::isfinite(p[a])) missing = true;
+    }
+    if (missing) continue;
+    for (std::size_t a = 0; a < 3; ++a) row[3 * m + a] = p[a];
+  }
+  return true;
+}
+
+/// The next frame of a TRC text after its header: blank lines skipped, the line read into
+/// `row` (3 * labels.size() entries, all overwritten: NaN where missing) and its Frame#
+/// into `frame`. 1 for a frame, 0 at the end of the text, -1 for an error (in `error`).
+template <class Lines>
+int nextTrcRow(ParseError& error, Lines& lines, std::string_view name,
+               std::vector<std::string_view>& cells, const std::vector<std::string>& labels,
+               double* row, std::int64_t& frame) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t markers = labels.size();
+  std::string_view line;
+  while (lines.next(line)) {
+    if (line.empty()) continue;
+    if (parseTrcRowFast(line, markers, row, frame)) return 1;
+    if (trim(line).empty()) continue;
+    std::fill(row, row + 3 * markers, nan);
+    return parseTrcRow(error, name, lines.number(), line, cells, labels, row, frame) ? 1 : -1;
+  }
+  return 0;
+}
+
+/// parseTrc's parse of the text `lines` gives (a whole text of `text_size` bytes), into
+/// `out`; false at the first error, recorded in `error`.
+template <class Lines>
+bool parseTrcLines(ParseError& error, MarkerTrajectories& out, Lines& lines,
+                   std::size_t text_size, std::string_view name, TrcHeader* header) {
+  TrcHeader head;
+  if (!parseTrcHeader(error, lines, text_size, name, out, head)) return false;
+  const std::size_t markers = out.labels.size();
+  const std::size_t width = 3 * markers;
   // Each frame line holds at least "1\t0\n": a bound on how many frames the rest can hold.
   const std::size_t max_frames = lines.remaining() / 4 + 1;
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  bool first_line = true;
-  while (lines.next(line)) {
-    if (trim(line).empty()) continue;
-    const std::size_t at = lines.number();
-    splitTabs(line, cells);
-    while (!cells.empty() && trim(cells.back()).empty()) cells.pop_back();
-    if (cells.size() < 2)
-      return error.at(name, at,
-                      "expected 'Frame# Time x y z ...', found " + detail::quoted(trim(line)));
-    std::int64_t frame_number = 0;
-    double frame_number_real = 0.0, time = 0.0;
-    const std::string_view frame_cell = trim(cells[0]);
-    if (!parseInteger(frame_cell, frame_number)) {
-      // A few writers print the frame number as "1.000".
-      if (!parseDouble(frame_cell, frame_number_real) || !std::isfinite(frame_number_real) ||
-          frame_number_real != std::floor(frame_number_real) ||
-          std::fabs(frame_number_real) > 9e15)
-        return error.at(name, at,
-                        "Frame#: expected an integer, found " + detail::quoted(frame_cell));
-      frame_number = static_cast<std::int64_t>(frame_number_real);
+  std::vector<std::string_view> cells;
+  // Each line is parsed into `row` (small, stays in the cache) and then copied to its place
+  // in out.xyz with stores that bypass the cache (SSE2): the samples are written once and
+  // not read here, and would otherwise push the file's blocks out of the cache.
+  std::vector<double> row(width);
+  std::size_t frames = 0;
+  for (;;) {
+    std::int64_t frame = 0;
+    const int got = nextTrcRow(error, lines, name, cells, out.labels, row.data(), frame);
+    if (got <= 0) {
+#if defined(__SSE2__)
+      _mm_sfence();  // the streamed stores ordered before anything after the parse
+#endif
+      if (got < 0) return false;
+      break;
     }
-    if (!parseDouble(trim(cells[1]), time) || !std::isfinite(time))
-      return error.at(name, at, "Time: expected a number, found " + detail::quoted(trim(cells[1])));
-    const std::size_t coordinates = cells.size() - 2;
-    if (coordinates > 3 * markers)
-      return error.at(name, at,
-                      "expected 3*" + std::to_string(markers) + " coordinates, found " +
-                          std::to_string(coordinates));
-    if (first_line) {
-      out.firstFrame = frame_number;
-      out.xyz.reserve(std::min(max_frames, head.numFrames > 0
-                                               ? static_cast<std::size_t>(head.numFrames)
-                                               : std::size_t{1}) *
-                      markers * 3);
-      first_line = false;
+    if (frames == 0) {
+      out.firstFrame = frame;
+      out.xyz.reserve(std::min(max_frames, head.numFrames > 0 ? static_cast<std::size_t>(head.numFrames)
+                                                               : std::size_t{1}) * width);
     }
-    const std::size_t base = out.xyz.size();
-    out.xyz.resize(base + 3 * markers, nan);
-    for (std::size_t m = 0; 3 * m < coordinates; ++m) {
-      double p[3] = {nan, nan, nan};
-      bool missing = false;
-      for (std::size_t a = 0; a < 3; ++a) {
-        const std::size_t c = 2 + 3 * m + a;
-        const std::string_view cell = c < cells.size() ? trim(cells[c]) : std::string_view();
-        if (isMissingCell(cell)) {
-          missing = true;
-          continue;
-        }
-        if (!parseDouble(cell, p[a]))
-          return error.at(name, at,
-                          "column " + std::to_string(c + 1) + " (" + out.labels[m] + " " +
-                              static_cast<char>('X' + a) + "): expected a number, found " +
-                              detail::quoted(cell));
-        if (!std::isfinite(p[a])) missing = true;
+    out.xyz.resize((frames + 1) * width);
+    if (width > 0) {
+      double* const to = out.xyz.data() + frames * width;
+#if defined(__SSE2__)
+      std::size_t i = 0;
+      if ((reinterpret_cast<std::uintptr_t>(to) & 15) != 0) {
+        to[0] = row[0];
+        i = 1;
       }
-      if (missing) continue;
-      for (std::size_t a = 0; a < 3; ++a) out.xyz[base + 3 * m + a] = p[a];
+      for (; i + 2 <= width; i += 2) _mm_stream_pd(to + i, _mm_loadu_pd(row.data() + i));
+      for (; i < width; ++i) to[i] = row[i];
+#else
+      std::copy(row.begin(), row.end(), to);
+#endif
     }
+    ++frames;
   }
-  if (first_line) out.firstFrame = head.origDataStartFrame > 0 ? head.origDataStartFrame : 1;
+  if (frames == 0) out.firstFrame = head.origDataStartFrame > 0 ? head.origDataStartFrame : 1;
   if (header != nullptr) *header = std::move(head);
   return true;
+}
+
+/// parseTrc's parse, into `out`; false at the first error, recorded in `error`.
+inline bool parseTrc(ParseError& error, MarkerTrajectories& out, std::string_view text,
+                     std::string_view name, TrcHeader* header) {
+  LineCursor lines(text);
+  return parseTrcLines(error, out, lines, text.size(), name, header);
 }
 }  // namespace detail
 
@@ -321,10 +467,160 @@ inline MarkerTrajectories parseTrc(std::string_view text, std::string_view name 
 }
 
 namespace detail {
+
+/// The lines of a file as LineCursor gives those of a text (the same lines and numbers,
+/// whatever the line endings), read in blocks of about 256 KiB into one buffer that is
+/// reused: a TRC file is parsed while its bytes are in the cache, and never held whole.
+/// A line returned by next() stays valid until the next call. A file whose size cannot be
+/// found (a pipe) is read whole first.
+class TextFileLines {
+ public:
+  TextFileLines() = default;
+  TextFileLines(const TextFileLines&) = delete;
+  TextFileLines& operator=(const TextFileLines&) = delete;
+  TextFileLines(TextFileLines&& other) noexcept { *this = std::move(other); }
+  TextFileLines& operator=(TextFileLines&& other) noexcept {
+    if (this != &other) {
+      close();
+      file_ = std::exchange(other.file_, nullptr);
+      path_ = std::move(other.path_);
+      buffer_ = std::move(other.buffer_);
+      filled_ = other.filled_;
+      cut_ = other.cut_;
+      consumed_ = other.consumed_;
+      size_ = other.size_;
+      lines_before_ = other.lines_before_;
+      eof_ = other.eof_;
+      failed_ = other.failed_;
+      cursor_ = other.cursor_;
+    }
+    return *this;
+  }
+  ~TextFileLines() { close(); }
+
+  /// Opens `path` and reads its first block: false with ReaderFailed in `error` (the
+  /// messages of readTextFile) when it cannot be opened or read.
+  bool open(ParseError& error, const std::string& path) {
+    close();
+    path_ = path;
+    file_ = std::fopen(path.c_str(), "rb");
+    if (file_ == nullptr) return error.io("cannot open '", path, "' for reading");
+    bool sized = false;
+    if (std::fseek(file_, 0, SEEK_END) == 0) {
+      const long size = std::ftell(file_);
+      if (size >= 0 && std::fseek(file_, 0, SEEK_SET) == 0) {
+        size_ = static_cast<std::size_t>(size);
+        sized = true;
+      }
+    }
+    buffer_.resize(kBlock);
+    if (!sized) {  // read it all: the size bounds what the header may declare
+      while (!eof_ && !failed_) {
+        if (filled_ == buffer_.size()) buffer_.resize(2 * buffer_.size());
+        fill();
+      }
+      size_ = filled_;
+    } else {
+      fill();
+    }
+    if (failed_) return error.io("cannot read '", path, "'");
+    cut_ = safeCut();
+    cursor_ = LineCursor(std::string_view(buffer_.data(), cut_));
+    return true;
+  }
+
+  /// The next line, or false at the end of the file (or at a read error: see failed()).
+  bool next(std::string_view& line) {
+    while (!cursor_.next(line))
+      if (!refill()) return false;
+    return true;
+  }
+  /// The 1-based number of the line next() returned last.
+  [[nodiscard]] std::size_t number() const noexcept { return lines_before_ + cursor_.number(); }
+  /// Bytes not read yet (of the size the file had when opened).
+  [[nodiscard]] std::size_t remaining() const noexcept {
+    const std::size_t read = consumed_ + cut_ - cursor_.remaining();
+    return read < size_ ? size_ - read : 0;
+  }
+  /// The file's size when opened.
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+  /// Whether reading failed (next() then returned false early).
+  [[nodiscard]] bool failed() const noexcept { return failed_; }
+  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+
+ private:
+  static constexpr std::size_t kBlock = std::size_t{1} << 18;
+
+  void close() noexcept {
+    if (file_ != nullptr) std::fclose(file_);
+    file_ = nullptr;
+  }
+  // Appends what one read gives to the buffer's free space.
+  void fill() {
+    if (eof_ || failed_ || file_ == nullptr) return;
+    const std::size_t want = buffer_.size() - filled_;
+    const std::size_t got = std::fread(buffer_.data() + filled_, 1, want, file_);
+    filled_ += got;
+    if (got < want) {
+      if (std::ferror(file_) != 0) failed_ = true;
+      else eof_ = true;
+    }
+  }
+  // The end of the buffer's whole lines: after the last line break whose line ending is
+  // known to be complete (a final '\r' may be the first half of "\r\n"); all of it at the
+  // end of the file.
+  [[nodiscard]] std::size_t safeCut() const noexcept {
+    if (eof_ || failed_) return filled_;
+    for (std::size_t i = filled_; i > 0; --i) {
+      const char c = buffer_[i - 1];
+      if (c == '\n' || (c == '\r' && i < filled_)) return i;
+    }
+    return 0;
+  }
+  // Moves the bytes after the lines read to the front and reads more, until whole lines
+  // (or the end of the file) are in; false when nothing is left.
+  bool refill() {
+    if (eof_ || failed_) return false;
+    lines_before_ += cursor_.number();
+    const std::size_t keep = filled_ - cut_;
+    if (keep > 0) std::memmove(buffer_.data(), buffer_.data() + cut_, keep);
+    consumed_ += cut_;
+    filled_ = keep;
+    cut_ = 0;
+    while (cut_ == 0 && !eof_ && !failed_) {
+      if (filled_ == buffer_.size()) buffer_.resize(2 * buffer_.size());  // a long line
+      fill();
+      cut_ = safeCut();
+    }
+    if (failed_) cut_ = 0;
+    cursor_ = LineCursor(std::string_view(buffer_.data(), cut_));
+    return cut_ > 0;
+  }
+
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::vector<char> buffer_;
+  std::size_t filled_ = 0;    // bytes of the file in buffer_
+  std::size_t cut_ = 0;       // buffer_[0, cut_) holds whole lines, walked by cursor_
+  std::size_t consumed_ = 0;  // bytes of the file before buffer_[0]
+  std::size_t size_ = 0;
+  std::size_t lines_before_ = 0;  // lines of the file before buffer_[0]
+  bool eof_ = false;
+  bool failed_ = false;
+  LineCursor cursor_{std::string_view()};
+};
+
 inline bool readTrc(ParseError& error, MarkerTrajectories& out, const std::string& path,
                     TrcHeader* header) {
-  std::string text;
-  return readTextFile(error, text, path) && parseTrc(error, out, text, path, header);
+  TextFileLines lines;
+  if (!lines.open(error, path)) return false;
+  TrcHeader head;
+  const bool parsed =
+      parseTrcLines(error, out, lines, lines.size(), path, header != nullptr ? &head : nullptr);
+  // A read error cuts the text short: report it, not what the cut made of the text.
+  if (lines.failed()) return error.io("cannot read '", path, "'");
+  if (parsed && header != nullptr) *header = std::move(head);
+  return parsed;
 }
 }  // namespace detail
 
@@ -347,6 +643,88 @@ inline MarkerTrajectories readTrc(const std::string& path, TrcHeader* header = n
   if (status && header != nullptr) *header = std::move(head);
   return status;
 }
+
+/// Reads a TRC file frame by frame in constant memory (one block of the file at a time, as
+/// readTrc reads it): the header lines are parsed on construction, then each next() reads
+/// one data line, with readTrc's rules, values and error messages throughout.
+class TrcStreamReader {
+ public:
+  /// Opens `path` and reads its header; errors (kiip::fail) as readTrc's.
+  explicit TrcStreamReader(const std::string& path) {
+    detail::ParseError error;
+    if (!open(error, path)) fail(error.message());
+  }
+
+  /// The constructor without exceptions: Ok with the reader in `out`, or readTrc's Status
+  /// (ReaderFailed when the file cannot be opened or read, else InvalidInput) with `out`
+  /// unchanged. The same with -fno-exceptions. next() still reports a bad line through
+  /// kiip::fail.
+  [[nodiscard]] static Status tryOpen(std::optional<TrcStreamReader>& out, const std::string& path) noexcept {
+    return detail::statusOf([&](detail::ParseError& error) {
+      TrcStreamReader reader{Unopened{}};
+      if (!reader.open(error, path)) return false;
+      out.emplace(std::move(reader));
+      return true;
+    });
+  }
+
+  /// The header as declared (NumFrames may be stale: the data lines decide).
+  [[nodiscard]] const TrcHeader& header() const noexcept { return header_; }
+  /// The marker labels, in column order.
+  [[nodiscard]] const std::vector<std::string>& labels() const noexcept { return layout_.labels; }
+  [[nodiscard]] std::size_t markerCount() const noexcept { return layout_.labels.size(); }
+  /// DataRate, frames per second.
+  [[nodiscard]] double rate() const noexcept { return layout_.rate; }
+  /// "mm", "cm" or "m", as readTrc normalises them.
+  [[nodiscard]] const std::string& units() const noexcept { return layout_.units; }
+
+  /// \brief Reads the next frame (blank lines are skipped).
+  /// \param xyz  3 * markerCount() entries: marker i at xyz[3 i .. 3 i + 2], in units(), NaN
+  ///             where missing (the layout of MarkerTrajectories::xyz)
+  /// \return false at the end of the file (xyz untouched). A bad line, or a read error,
+  /// fails through kiip::fail with readTrc's message ("walk.trc:9: ..."). Allocation-free
+  /// after construction unless a line is longer than any before it.
+  bool next(std::span<double> xyz) {
+    if (xyz.size() != row_.size())
+      fail(lines_.path() + ": next() needs " + std::to_string(row_.size()) + " coordinates, got " +
+           std::to_string(xyz.size()));
+    detail::ParseError error;
+    std::int64_t frame = 0;
+    const int got = detail::nextTrcRow(error, lines_, lines_.path(), cells_, layout_.labels, row_.data(), frame);
+    if (lines_.failed()) fail("cannot read '" + lines_.path() + "'");
+    if (got < 0) fail(error.message());
+    if (got == 0) return false;
+    std::copy(row_.begin(), row_.end(), xyz.begin());
+    frame_number_ = frame;
+    ++frame_;
+    return true;
+  }
+
+  /// The Frame# of the line next() read last (0 before the first).
+  [[nodiscard]] std::int64_t frameNumber() const noexcept { return frame_number_; }
+  /// How many frames next() has read.
+  [[nodiscard]] std::size_t frameIndex() const noexcept { return frame_; }
+
+ private:
+  struct Unopened {};
+  explicit TrcStreamReader(Unopened) noexcept {}
+  bool open(detail::ParseError& error, const std::string& path) {
+    if (!lines_.open(error, path)) return false;
+    const bool parsed = detail::parseTrcHeader(error, lines_, lines_.size(), path, layout_, header_);
+    if (lines_.failed()) return error.io("cannot read '", path, "'");
+    if (!parsed) return false;
+    row_.assign(3 * layout_.labels.size(), 0.0);
+    return true;
+  }
+
+  detail::TextFileLines lines_;
+  MarkerTrajectories layout_;  // rate, units and labels; no samples
+  TrcHeader header_;
+  std::vector<double> row_;               // the line being read
+  std::vector<std::string_view> cells_;   // the cell-by-cell parse's scratch
+  std::int64_t frame_number_ = 0;
+  std::size_t frame_ = 0;
+};
 
 /// Writes `trajectories` as TRC text that parseTrc reads back exactly: labels, rate, first
 /// frame, units and every finite sample (numbers are printed in their shortest round-trip

@@ -5,9 +5,16 @@
 
 #include <kiip/io/trc.hpp>
 
+#include <kiip/io/detail/text_file.hpp>
+
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -43,6 +50,67 @@ const std::string kiipSample =
     "7\t0.000\t1.5\t-2.25\t3e2\t4\t5\t6\t7\t8\t9\t\r\n"
     "8\t0.020\t\t\t\t10\t11\t12\tNaN\tNaN\tNaN\t\r\n"
     "9\t0.040\t+.5\t1e-3\t-0\r\n";
+
+// Everything a parse gives, as text (the samples bit for bit), or its error message.
+std::string describe(const MarkerTrajectories& t, const kiip::io::TrcHeader& h) {
+  std::string out = std::to_string(t.rate) + " " + std::to_string(t.firstFrame) + " " + t.units + " [";
+  for (const std::string& label : t.labels) out += label + "|";
+  out += "] " + h.fileName + " " + std::to_string(h.numFrames) + " " + std::to_string(h.numMarkers) + " " + h.units +
+         " " + std::to_string(h.origDataStartFrame) + " " + std::to_string(t.xyz.size()) + ":";
+  std::uint64_t hash = 1469598103934665603u;
+  for (double v : t.xyz) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    if (std::isnan(v)) bits = 1;  // any NaN
+    hash = (hash ^ bits) * 1099511628211u;
+  }
+  return out + std::to_string(hash);
+}
+
+std::string textOutcome(const std::string& text, const std::string& name) {
+  try {
+    kiip::io::TrcHeader h;
+    const MarkerTrajectories t = kiip::io::parseTrc(text, name, &h);
+    return describe(t, h);
+  } catch (const kiip::Error& e) {
+    return e.what();
+  }
+}
+
+std::string fileOutcome(const std::string& text, const std::string& path) {
+  kiip::io::detail::writeTextFile(path, text);
+  try {
+    kiip::io::TrcHeader h;
+    const MarkerTrajectories t = kiip::io::readTrc(path, &h);
+    return describe(t, h);
+  } catch (const kiip::Error& e) {
+    return e.what();
+  }
+}
+
+// A take as encodeTrc writes it: `markers` markers, `frames` frames, float values in mm
+// with some missing.
+std::string takeText(std::size_t markers, std::size_t frames, unsigned seed) {
+  MarkerTrajectories t;
+  t.rate = 120.0;
+  for (std::size_t m = 0; m < markers; ++m) t.labels.push_back("m" + std::to_string(m));
+  t.resize(frames);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1500.0, 1500.0);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t m = 0; m < markers; ++m)
+      if (rng() % 40 != 0) t.setPoint(f, m, {static_cast<float>(u(rng)), static_cast<float>(u(rng)), static_cast<float>(u(rng))});
+  return kiip::io::encodeTrc(t, "take.trc");
+}
+
+std::string withEndings(const std::string& text, const char* ending) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\n') out += ending;
+    else out += c;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -280,6 +348,170 @@ BOOST_AUTO_TEST_CASE(errors_name_the_line) {
              "is the marker-name line missing?");
   BOOST_TEST(errorOf("PathFileType\t4\nDataRate\tNumMarkers\tUnits\n60\t999999999\tmm\n") ==
              "walk.trc:3: NumMarkers '999999999' is impossible for a file of this size");
+}
+
+// Data lines take a one-pass parse (detail::parseTrcRowFast) when they are in the common
+// form, and the cell-by-cell parse otherwise: on every line the one-pass parse accepts,
+// the other must give the same Frame# and the same samples, bit for bit.
+BOOST_AUTO_TEST_CASE(one_pass_row_parse_agrees_with_the_cell_by_cell_parse) {
+  std::mt19937_64 rng(11);
+  const std::vector<std::string> labels = {"A", "B", "C"};
+  const std::vector<std::string> frames = {"1", "-3", "0", "007", "-0", "1.000", "+2", " 4", "4 ", "x", "",
+                                           "123456789012345678", "1234567890123456789", "1e2"};
+  const std::vector<std::string> times = {"0", "0.5", "-1.25", "1e-3", "", "nan", "x", "0.0041666666666666666",
+                                          "+0.1", "12.", " 1", "-0", "0.1234567890123456789012"};
+  const std::vector<std::string> cells = {"", "1.5", "-2.25", "0", "-0", "12345.678901234567", "3e2", "+.5", " 1",
+                                          "1 ", "NaN", "nan", "-nan", "1.#QNAN", "-1.#IND", "inf", "x", "1.2.3", ".5",
+                                          "5.", "-", "00012.5000", "123.456787109375", "-987.65432109876543", "1\v",
+                                          "99999999999999999999.5", "-1234567.8", "0.000000000000000000000001"};
+  std::uniform_real_distribution<double> u(-2000.0, 2000.0);
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  int accepted = 0, mismatches = 0;
+  for (int i = 0; i < 100000; ++i) {
+    std::string line = frames[rng() % 2 == 0 ? rng() % 5 : rng() % frames.size()];
+    if (rng() % 16 != 0) line += "\t" + times[rng() % times.size()];
+    const std::size_t n = rng() % 14;
+    for (std::size_t c = 0; c < n; ++c) {
+      line += '\t';
+      if (rng() % 3 == 0) {
+        line += cells[rng() % cells.size()];
+      } else {  // shortest round-trip output of a float or a double
+        char buffer[32];
+        const double v = rng() % 2 == 0 ? static_cast<double>(static_cast<float>(u(rng))) : u(rng) / 7.0;
+        line.append(buffer, std::to_chars(buffer, buffer + sizeof buffer, v).ptr);
+      }
+    }
+    if (rng() % 4 == 0) line.append(rng() % 3, '\t');
+    double fast[9], slow[9];
+    std::fill(fast, fast + 9, nan);
+    std::fill(slow, slow + 9, nan);
+    std::int64_t fast_frame = -99, slow_frame = -98;
+    if (!kiip::io::detail::parseTrcRowFast(line, 3, fast, fast_frame)) continue;
+    ++accepted;
+    kiip::io::detail::ParseError error;
+    std::vector<std::string_view> scratch;
+    const bool read = kiip::io::detail::parseTrcRow(error, "row", 1, line, scratch, labels, slow, slow_frame);
+    bool same = read && fast_frame == slow_frame;
+    for (int k = 0; k < 9; ++k) same = same && sameBits(fast[k], slow[k]);
+    if (!same && ++mismatches <= 10)
+      BOOST_ERROR("'" << line << "': one pass frame " << fast_frame << ", cell by cell " << read << " "
+                      << error.message() << " frame " << slow_frame);
+  }
+  BOOST_TEST(mismatches == 0);
+  BOOST_TEST(accepted > 5000);  // the one-pass parse is exercised
+}
+
+// readTrc reads the file in blocks of 256 KiB: it must give exactly what parseTrc gives on
+// the whole text (values, header, or error message and line), whatever the line endings
+// and wherever a block ends: inside a CR LF pair, just after a lone CR, inside a line
+// longer than a block.
+BOOST_AUTO_TEST_CASE(reading_a_file_in_blocks_gives_what_the_whole_text_gives) {
+  const std::string path = std::string(KIIP_TEST_BINARY_DIR) + "/io_text_blocks.trc";
+  const std::size_t block = std::size_t{1} << 18;
+  const std::string lf = takeText(12, 2500, 1);  // about 800 KB
+  BOOST_REQUIRE(lf.size() > 3 * block);
+  std::mt19937 rng(2);
+  std::string mixed;
+  for (char c : lf) {
+    if (c != '\n') mixed += c;
+    else mixed += rng() % 3 == 0 ? "\r\n" : rng() % 2 == 0 ? "\r" : "\n";
+  }
+  for (const std::string& base : {lf, withEndings(lf, "\r\n"), withEndings(lf, "\r"), mixed}) {
+    // Shift the text (a longer file name on the first line) so that the line break
+    // nearest the first block's end falls on each of its last bytes and the first of the next.
+    const std::size_t at = base.find_last_of("\r\n", block - 4);
+    for (std::size_t shift = 0; shift < 6; ++shift) {
+      const std::size_t pad = block - 3 + shift - at;
+      std::string text = base;
+      text.insert(text.find("take.trc"), std::string(pad, 'p'));
+      BOOST_TEST(fileOutcome(text, path) == textOutcome(text, path));
+      // A line break split between blocks must count once: an error past it names its line.
+      text[text.find('\t', 2 * block) + 1] = 'q';
+      BOOST_TEST(fileOutcome(text, path) == textOutcome(text, path));
+    }
+    BOOST_TEST(fileOutcome(base, path) == textOutcome(base, path));
+    // Cut short anywhere (also mid-number), and a bad cell past the first blocks: the
+    // same result or the same error on the same line.
+    for (std::size_t cut : {base.size() - 1, base.size() - 7, block + 1, 2 * block - 1, std::size_t{100}, std::size_t{3}})
+      BOOST_TEST(fileOutcome(base.substr(0, cut), path) == textOutcome(base.substr(0, cut), path));
+    std::string bad = base;
+    bad[bad.find('\t', 3 * block) + 1] = 'q';
+    const std::string error = textOutcome(bad, path);
+    BOOST_TEST(error.find(": expected a number, found 'q") != std::string::npos);
+    BOOST_TEST(fileOutcome(bad, path) == error);
+  }
+  // Lines longer than a block: 30,000 markers (the names line alone is about 250 KB).
+  const std::string wide = takeText(30000, 3, 3);
+  BOOST_REQUIRE(wide.size() > 4 * block);
+  BOOST_TEST(fileOutcome(wide, path) == textOutcome(wide, path));
+  BOOST_TEST(fileOutcome(withEndings(wide, "\r"), path) == textOutcome(withEndings(wide, "\r"), path));
+  BOOST_TEST(fileOutcome("", path) == textOutcome("", path));
+  std::remove(path.c_str());
+  BOOST_CHECK_THROW((void)kiip::io::readTrc(path), kiip::Error);
+}
+
+// TrcStreamReader gives readTrc's frames one by one (Frame# included), and its errors.
+BOOST_AUTO_TEST_CASE(stream_reader_gives_what_readTrc_gives) {
+  const std::string path = std::string(KIIP_TEST_BINARY_DIR) + "/io_text_stream.trc";
+  std::string text = withEndings(takeText(9, 3000, 4), "\r\n");
+  text.insert(text.find("\n2\t") + 1, "\r\n  \r\n");  // blank lines among the frames
+  kiip::io::detail::writeTextFile(path, text);
+  kiip::io::TrcHeader header;
+  const MarkerTrajectories whole = kiip::io::readTrc(path, &header);
+  kiip::io::TrcStreamReader reader(path);
+  BOOST_TEST(reader.labels() == whole.labels);
+  BOOST_TEST(reader.rate() == whole.rate);
+  BOOST_TEST(reader.units() == whole.units);
+  BOOST_TEST(reader.header().numFrames == header.numFrames);
+  BOOST_TEST(reader.header().fileName == header.fileName);
+  std::vector<double> xyz(3 * reader.markerCount(), 5.0);
+  std::size_t frames = 0;
+  bool same = true;
+  while (reader.next(xyz)) {
+    same = same && reader.frameNumber() == whole.firstFrame + static_cast<std::int64_t>(frames);
+    for (std::size_t i = 0; i < xyz.size(); ++i) same = same && sameBits(xyz[i], whole.xyz[frames * xyz.size() + i]);
+    ++frames;
+  }
+  BOOST_TEST(same);
+  BOOST_TEST(frames == whole.frameCount());
+  BOOST_TEST(reader.frameIndex() == frames);
+  BOOST_TEST(xyz[0] == xyz[0]);  // untouched at the end: the last frame's values
+  std::vector<double> wrong(2);
+  BOOST_CHECK_THROW(reader.next(wrong), kiip::Error);
+
+  // A bad cell: the frames before it, then readTrc's message.
+  std::string bad = text;
+  bad[bad.find('\t', bad.size() / 2) + 1] = 'q';
+  kiip::io::detail::writeTextFile(path, bad);
+  std::string expected;
+  try {
+    (void)kiip::io::readTrc(path);
+  } catch (const kiip::Error& e) {
+    expected = e.what();
+  }
+  BOOST_TEST(expected.find("expected a number, found 'q") != std::string::npos);
+  std::optional<kiip::io::TrcStreamReader> opened;
+  BOOST_REQUIRE(kiip::io::TrcStreamReader::tryOpen(opened, path).isOk());
+  std::string got;
+  try {
+    while (opened->next(xyz)) {
+    }
+  } catch (const kiip::Error& e) {
+    got = e.what();
+  }
+  BOOST_TEST(got == expected);
+  BOOST_TEST(opened->frameIndex() > 1000u);
+
+  // A header cut short, and a missing file, as readTrc reports them.
+  kiip::io::detail::writeTextFile(path, text.substr(0, text.find("Frame#")));
+  std::optional<kiip::io::TrcStreamReader> cut;
+  const kiip::Status status = kiip::io::TrcStreamReader::tryOpen(cut, path);
+  BOOST_TEST(!status.isOk());
+  BOOST_TEST(!cut.has_value());
+  BOOST_TEST(fileOutcome(text.substr(0, text.find("Frame#")), path).find("unexpected end of file") != std::string::npos);
+  std::remove(path.c_str());
+  BOOST_TEST((kiip::io::TrcStreamReader::tryOpen(cut, path).code() == kiip::StatusCode::ReaderFailed));
+  BOOST_CHECK_THROW(kiip::io::TrcStreamReader{path}, kiip::Error);
 }
 
 BOOST_AUTO_TEST_CASE(every_truncation_fails_cleanly_or_parses) {
