@@ -52,7 +52,8 @@ InputFile readInput(const std::string& path, std::optional<io::UpAxis> up) {
   return in;
 }
 
-JointsCsv::JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names)
+JointsCsv::JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names,
+                     std::string_view last_column)
     : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) fail(("cannot open '" + path + "' for writing").c_str());
@@ -65,6 +66,10 @@ JointsCsv::JointsCsv(const std::string& path, const std::vector<std::string_view
       buffer_ += '.';
       buffer_ += axis;
     }
+  if (!last_column.empty()) {
+    buffer_ += ',';
+    buffer_ += last_column;
+  }
   buffer_ += '\n';
 }
 
@@ -87,6 +92,11 @@ void JointsCsv::joint(const Vec3d* p) {
     buffer_ += ',';
     appendNumber(buffer_, (*p)[a] == 0.0 ? 0.0 : (*p)[a]);
   }
+}
+
+void JointsCsv::cell(std::string_view text) {
+  buffer_ += ',';
+  buffer_ += text;
 }
 
 void JointsCsv::endRow() {

@@ -248,8 +248,10 @@ inline bool filterOption(const Option& filter) {
 /// topology joint; one row per frame, empty cells for joints not given.
 class JointsCsv {
  public:
-  /// Columns for `joint_names` (default: FullBody's joints).
-  explicit JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names = {});
+  /// Columns for `joint_names` (default: FullBody's joints); with `last_column`, one more
+  /// column of that name after the joints (filled by cell() before endRow()).
+  explicit JointsCsv(const std::string& path, const std::vector<std::string_view>& joint_names = {},
+                     std::string_view last_column = {});
   ~JointsCsv();
   JointsCsv(const JointsCsv&) = delete;
   JointsCsv& operator=(const JointsCsv&) = delete;
@@ -258,6 +260,8 @@ class JointsCsv {
   /// in topology order, then endRow().
   void beginRow(std::size_t frame, double time);
   void joint(const Vec3d* position_in_file);
+  /// The last column's cell, as given (no quoting: no commas in it).
+  void cell(std::string_view text);
   void endRow();
   /// Flushes and closes; kiip::fail when the file could not be written.
   void close();

@@ -49,9 +49,10 @@ const char* const solveHelp =
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
     "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
-    "                  [--filter none|causal] [--refine]\n"
+    "                  [--filter none|causal] [--refine] [--predict-occluded SECONDS]\n"
     "       kiip solve TAKE... --markerset FILE --load-calibration FILE --out-dir DIR\n"
     "                  [--rotation svd|triangle] [--up y|z] [--filter none|causal] [--refine]\n"
+    "                  [--predict-occluded SECONDS]\n"
     "\n"
     "Calibrates the actor from a gym range of the take, or loads a saved calibration, then\n"
     "solves every frame. Prints the calibration report and a summary: frames solved, joint\n"
@@ -92,6 +93,12 @@ const char* const solveHelp =
     "                           refined together, each joint tying its two limbs (18-28 %\n"
     "                           lower joint error on the synthetic actor, about 4x the solve's\n"
     "                           cost; docs/accuracy.md#joint-constrained-refinement-issue-12)\n"
+    "  --predict-occluded SECONDS  a limb with no usable markers is held at its last\n"
+    "                           measured pose relative to its parent limb, for at most\n"
+    "                           SECONDS; the joints placed from it are written to --joints\n"
+    "                           and named in its last column, 'predicted' (BVH, character\n"
+    "                           and coverage use measured joints only;\n"
+    "                           docs/accuracy.md#occlusion)\n"
     "  --character CHAR.bvh     retarget the solved actor (FullBody only) onto the character of this BVH\n"
     "                           file (its hierarchy, rest pose from the offsets) and write\n"
     "                           the character to --bvh (y-up, the character's units); the\n"
@@ -230,22 +237,27 @@ struct Setup {
 /// the caller's thread, as before; write errors surface in close().
 class JointsCsvWriter {
  public:
+  /// With `predicted_column`, the last column lists the predicted joints of each row.
   JointsCsvWriter(const std::string& path, const std::vector<std::string_view>& names,
-                  bool threaded)
-      : csv_(path, names), joints_(names.size()) {
+                  bool threaded, bool predicted_column = false)
+      : csv_(path, names, predicted_column ? "predicted" : ""), names_(names),
+        joints_(names.size()), predicted_column_(predicted_column) {
     if (threaded) thread_ = std::thread([this] { run(); });
   }
   ~JointsCsvWriter() { stop(); }
   JointsCsvWriter(const JointsCsvWriter&) = delete;
   JointsCsvWriter& operator=(const JointsCsvWriter&) = delete;
 
-  /// Frame `frame` at `time`: joint j at positions[j] (file units) where calculated[j].
-  void add(std::size_t frame, double time, const Vec3d* positions, const bool* calculated) {
+  /// Frame `frame` at `time`: joint j at positions[j] (file units) where calculated[j];
+  /// `predicted` (with the predicted column) says which of those are predictions.
+  void add(std::size_t frame, double time, const Vec3d* positions, const bool* calculated,
+           const bool* predicted = nullptr) {
     Chunk& c = filling_;
     c.frames.push_back(frame);
     c.times.push_back(time);
     c.positions.insert(c.positions.end(), positions, positions + joints_);
     c.calculated.insert(c.calculated.end(), calculated, calculated + joints_);
+    if (predicted_column_) c.predicted.insert(c.predicted.end(), predicted, predicted + joints_);
     if (c.frames.size() == kChunkFrames) handOver();
   }
   /// Writes what is left, waits for the thread, closes the file (kiip::fail on errors).
@@ -261,6 +273,7 @@ class JointsCsvWriter {
     std::vector<double> times;
     std::vector<Vec3d> positions;
     std::vector<unsigned char> calculated;
+    std::vector<unsigned char> predicted;
   };
 
   void write(const Chunk& c) {
@@ -268,6 +281,15 @@ class JointsCsvWriter {
       csv_.beginRow(c.frames[r], c.times[r]);
       for (std::size_t j = 0; j < joints_; ++j)
         csv_.joint(c.calculated[r * joints_ + j] != 0 ? &c.positions[r * joints_ + j] : nullptr);
+      if (predicted_column_) {
+        std::string names;
+        for (std::size_t j = 0; j < joints_; ++j) {
+          if (c.predicted[r * joints_ + j] == 0) continue;
+          if (!names.empty()) names += ' ';
+          names += names_[j];
+        }
+        csv_.cell(names);
+      }
       csv_.endRow();
     }
   }
@@ -306,7 +328,9 @@ class JointsCsvWriter {
   }
 
   JointsCsv csv_;
+  std::vector<std::string_view> names_;
   std::size_t joints_;
+  bool predicted_column_;
   Chunk filling_;
   std::deque<Chunk> queue_;
   std::mutex mutex_;
@@ -324,7 +348,7 @@ struct CharacterTarget {
 
 template <class Rotation, class Topology>
 void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool causal,
-              bool refine, const Option& joints, const Option& bvh,
+              bool refine, double predict_seconds, const Option& joints, const Option& bvh,
               const std::optional<CharacterTarget>& target, Report& out,
               const ProgressTarget& where) {
   const io::MarkerTrajectories& t = s.in.trajectories;
@@ -333,7 +357,9 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
   const std::size_t J = topology.jointCount;
   SolveOptions solve_options;
   solve_options.refineSkeleton = refine;
+  solve_options.predictOccludedSeconds = predict_seconds;
   const ActorSolver<double, Topology, Rotation> solver(s.calibration, solve_options);
+  OcclusionHistory<double, Topology> history;
   ActorPose<double, Topology> pose;
   filter::CausalFilter<double, Topology> causal_filter({}, {}, topology);
   FrameOf<Topology> frame;
@@ -341,7 +367,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
   if (joints.value) {
     std::vector<std::string_view> names;
     for (std::size_t j = 0; j < J; ++j) names.push_back(topology.jointName(j));
-    csv.emplace(*joints.value, names, where.batch == nullptr);
+    csv.emplace(*joints.value, names, where.batch == nullptr, predict_seconds > 0.0);
   }
   std::optional<io::ActorBvhWriter<double, Topology>> bvh_writer;
   if (bvh.value && !target)
@@ -366,7 +392,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
     out.flush();
   }
 
-  std::vector<std::size_t> calculated(J, 0);
+  std::vector<std::size_t> calculated(J, 0), predicted(J, 0);
   std::size_t any = 0, every = 0, failed = 0;
   // The marker consistency check's flags: frames with any, limb-frames per LabelCheck.
   std::size_t flagged_frames = 0;
@@ -377,7 +403,7 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
   for (std::size_t k = 0; k < frames; ++k) {
     io::markerFrame(t, k, std::span<const int>(s.columns), s.coords, frame);
     const auto begin = std::chrono::steady_clock::now();
-    const Status status = solver.solve(frame, pose);
+    const Status status = solver.solve(frame, pose, history);
     solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     if (causal) {
       const auto filter_begin = std::chrono::steady_clock::now();
@@ -391,6 +417,8 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
       if (pose.joints[j].quality == Quality::Calculated) {
         ++calculated[j];
         ++n;
+      } else if (pose.joints[j].quality == Quality::Predicted) {
+        ++predicted[j];
       }
     any += n > 0 ? 1 : 0;
     flagged_frames += pose.flaggedLimbs() > 0 ? 1 : 0;
@@ -399,13 +427,15 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
     every += n == J ? 1 : 0;
     if (csv) {
       std::array<Vec3d, TopologyTraitsOf<Topology>::jointCapacity> positions;
-      std::array<bool, TopologyTraitsOf<Topology>::jointCapacity> calculated_now{};
+      std::array<bool, TopologyTraitsOf<Topology>::jointCapacity> calculated_now{}, predicted_now{};
       for (std::size_t j = 0; j < J; ++j) {
-        calculated_now[j] = pose.joints[j].quality == Quality::Calculated;
+        // A prediction is written only beside the column that names it as one.
+        predicted_now[j] = pose.joints[j].quality == Quality::Predicted;
+        calculated_now[j] = pose.joints[j].quality == Quality::Calculated || predicted_now[j];
         positions[j] = calculated_now[j] ? Vec3d(s.coords.toFile(pose.joints[j].position))
                                          : Vec3d::Zero();
       }
-      csv->add(k, frame.time, positions.data(), calculated_now.data());
+      csv->add(k, frame.time, positions.data(), calculated_now.data(), predicted_now.data());
     }
     if (bvh_writer) bvh_writer->addFrame(pose);
     if constexpr (retarget::isRetargetable<Topology>()) if (retargeter) {
@@ -447,6 +477,15 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
       out.say("    %-20.*s %6.2f%%\n", static_cast<int>(name.size()), name.data(),
                   100.0 * static_cast<double>(calculated[j]) / static_cast<double>(frames));
     }
+  if (predict_seconds > 0.0) {
+    std::size_t total_predicted = 0;
+    for (std::size_t c : predicted) total_predicted += c;
+    out.say("  occlusion prediction: up to %g s; %zu joint-frames predicted (calculated or "
+            "predicted: %.2f%%)\n",
+            predict_seconds, total_predicted,
+            joint_frames > 0 ? 100.0 * static_cast<double>(total + total_predicted) / joint_frames
+                             : 0.0);
+  }
   if (s.calibrated)
     out.say("  calibration time: %.3f ms\n", s.calibrationMs);
   out.say("  solve time: %.3f us per frame%s\n",
@@ -480,6 +519,7 @@ struct SolveArgs {
   std::string rotation = "svd";
   bool causalFilter = false;  ///< --filter causal
   bool refine = false;        ///< --refine
+  double predictSeconds = 0.0;  ///< --predict-occluded (0: off)
   Option gym, load, save, joints, bvh, character, roles, noPlanting;
 };
 
@@ -596,9 +636,9 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& given, Report& 
 
   out.flush();
   if (a.rotation == "svd")
-    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.refine, a.joints, a.bvh, target, out, where);
+    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.refine, a.predictSeconds, a.joints, a.bvh, target, out, where);
   else
-    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.refine, a.joints, a.bvh, target, out, where);
+    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.refine, a.predictSeconds, a.joints, a.bvh, target, out, where);
   return 0;
 }
 
@@ -664,7 +704,7 @@ int runSolve(int argc, char** argv) {
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
                               {"up"},        {"character"}, {"roles"},
                               {"no-foot-planting", false}, {"out-dir"}, {"filter"},
-                              {"refine", false}};
+                              {"refine", false}, {"predict-occluded"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
   const Option& out_dir = option(options, "out-dir");
@@ -695,6 +735,12 @@ int runSolve(int argc, char** argv) {
   a.up = upOption(option(options, "up"));
   a.causalFilter = filterOption(option(options, "filter"));
   a.refine = option(options, "refine").given;
+  if (const Option& p = option(options, "predict-occluded"); p.value) {
+    a.predictSeconds = parseNumber("--predict-occluded", *p.value);
+    if (!(a.predictSeconds > 0.0) || !std::isfinite(a.predictSeconds))
+      throw UsageError("--predict-occluded: expected a positive number of seconds, found '" +
+                       *p.value + "'");
+  }
   for (const std::string& input : positional)
     if (extensionOf(input) != "c3d" && extensionOf(input) != "trc")
       throw UsageError("'" + input + "': the input must be a .c3d or .trc file");

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Quality flags of the original design: per marker (good / bad / unknown) and per solved
-// limb or joint (calculated / not calculated / impossible), and what the per-frame marker
+// limb or joint (calculated / not calculated / impossible, plus predicted through an
+// occlusion when SolveOptions::predictOccludedSeconds is on), and what the per-frame marker
 // consistency check found on a limb's labels (solve/marker_consistency.hpp).
 #pragma once
 
@@ -17,7 +18,11 @@ enum class MarkerQuality : std::uint8_t { Good, Bad, Unknown };
 /// - Calculated: solved from this frame's data.
 /// - NotCalculated: not enough data this frame (occluded); the value is not meaningful.
 /// - Impossible: the data were present but inconsistent (degenerate, rejected as a flip).
-enum class Quality : std::uint8_t { Calculated, NotCalculated, Impossible };
+/// - Predicted: not measured this frame; held from the limb's last measured pose relative to
+///   its parent limb (SolveOptions::predictOccludedSeconds, off by default). A guess, never
+///   to be taken for a measurement: everything that asks `== Calculated` treats it as
+///   unknown. Last in the list so the integer values of the others (host outputs) stay put.
+enum class Quality : std::uint8_t { Calculated, NotCalculated, Impossible, Predicted };
 
 /// What the per-frame marker consistency check did with a limb's labels this frame; a joint
 /// carries the more severe of its two limbs'. Beside Quality, not part of it: a limb whose
@@ -47,6 +52,7 @@ constexpr std::string_view toString(Quality q) noexcept {
     case Quality::Calculated: return "calculated";
     case Quality::NotCalculated: return "not calculated";
     case Quality::Impossible: return "impossible";
+    case Quality::Predicted: return "predicted";
   }
   return "?";
 }

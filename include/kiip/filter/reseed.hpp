@@ -27,7 +27,8 @@ struct ReseedOptions {
 };
 
 /// A joint is filtered only when the solve calculated it from this frame and it is finite;
-/// anything else is left as the solve wrote it and its estimator re-seeds next time.
+/// anything else (a Predicted joint included: a guess must not steer the filter) is left as
+/// the solve wrote it and its estimator re-seeds next time.
 template <class S>
 [[nodiscard]] bool isMeasured(const JointState<S>& joint) noexcept {
   return joint.quality == Quality::Calculated && joint.position.allFinite();

@@ -236,6 +236,7 @@ class TaskMachine {
     if (requests & kUseCalibration) {
       calibration_ = pending_calibration_;
       solver_.emplace(calibration_, solve_options_);
+      history_.reset();
       makeFilter();
       character.build(calibration_, log);
       gym_processed_.store(true, std::memory_order_release);
@@ -283,6 +284,7 @@ class TaskMachine {
         log.postText(LogLevel::Warning, warning);
     }
     solver_.emplace(calibration_, solve_options_);
+    history_.reset();
     makeFilter();
     character.build(calibration_, log);
     gym_processed_.store(true, std::memory_order_release);
@@ -299,7 +301,8 @@ class TaskMachine {
 
   template <class Log, class Outputs, class Character>
   void solveFrame(Log& log, Outputs& outputs, Character& character) noexcept {
-    const Status result = solver_->solve(frame_, pose_);
+    // With SolveOptions::predictOccludedSeconds at 0 (the default) the history is unused.
+    const Status result = solver_->solve(frame_, pose_, history_);
     if (!result) {
       frames_rejected_.fetch_add(1, std::memory_order_relaxed);
       log.postText(LogLevel::Warning, result.reason());
@@ -336,6 +339,8 @@ class TaskMachine {
   CalibrationType pending_calibration_{};
   Report report_{};
   std::optional<ActorSolver<Scalar, Topology, Rotation>> solver_;
+  /// The last good motion for occlusion prediction; a new calibration starts it afresh.
+  OcclusionHistory<Scalar, Topology> history_{};
   std::optional<filter::CausalFilterOptions> filter_options_;  ///< setCausalFilter(true)
   std::optional<filter::CausalFilter<Scalar, Topology>> filter_;
   ActorPose<Scalar, Topology> pose_{};

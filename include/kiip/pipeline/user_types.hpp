@@ -20,13 +20,13 @@ struct UserLimb {
   float worldOrientation[9];  ///< anatomical frame in the world
   float translation[3];
   float length;               ///< host units
-  std::int32_t quality;       ///< Quality: 0 calculated, 1 not calculated, 2 impossible
+  std::int32_t quality;       ///< Quality: 0 calculated, 1 not calculated, 2 impossible, 3 predicted
   std::int32_t visibleMarkers;
 };
 
 struct UserJoint {
   float position[3];
-  std::int32_t quality;  ///< Quality: 0 calculated, 1 not calculated, 2 impossible
+  std::int32_t quality;  ///< Quality: 0 calculated, 1 not calculated, 2 impossible, 3 predicted
 };
 
 /// Which transform getSkeletonJoints returns: in the world, or relative to the parent joint.

@@ -15,6 +15,7 @@
 #include "kiip/fit/fit_limbs.hpp"
 #include "kiip/fit/limb_points.hpp"
 #include "kiip/solve/marker_consistency.hpp"
+#include "kiip/solve/occlusion.hpp"
 #include "kiip/solve/pose.hpp"
 #include "kiip/solve/skeleton_refine.hpp"
 
@@ -81,6 +82,19 @@ struct SolveOptions {
   /// length (as keepBoneLengths does for the unrefined joints).
   bool refineKeepBoneLengths = false;
 
+  /// Occlusion prediction (issue 12; docs/accuracy.md, "Occlusion"), through
+  /// solve(frame, pose, history) only. Off at 0, the default, so every other figure is
+  /// unchanged. Above 0: a limb left NotCalculated (no usable fit, not even from its joints)
+  /// is held at its last measured rotation relative to its parent limb (the joint hierarchy,
+  /// from the root outwards, so a chain of hidden limbs follows its first visible ancestor),
+  /// hinged at its proximal joint and swung onto its distal joint where that is measured (two
+  /// held limbs between measured joints are bent at their shared joint to span them); a
+  /// NotCalculated joint of a held limb is placed from it. Such limbs and joints are
+  /// Quality::Predicted, never Calculated. A limb is held for at most this many seconds
+  /// after the last frame it and its parent were both Calculated; then it and its joints are
+  /// NotCalculated again.
+  double predictOccludedSeconds = 0.0;
+
   /// InvalidInput naming the first option out of range (factors and ratios positive, the
   /// floor not negative, none NaN; a ratio may be +inf, "no gate"), or Ok.
   [[nodiscard]] Status check() const noexcept {
@@ -110,6 +124,9 @@ struct SolveOptions {
               "SolveOptions: refineJointSigmaMm must be positive and finite"};
     if (refineMinMarkers < 0)
       return {StatusCode::InvalidInput, "SolveOptions: refineMinMarkers must be >= 0"};
+    if (!(predictOccludedSeconds >= 0.0) || !std::isfinite(predictOccludedSeconds))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: predictOccludedSeconds must be >= 0 and finite"};
     return Status::ok();
   }
 };
@@ -124,6 +141,7 @@ class ActorSolver {
   using Traits = TopologyTraitsOf<Topology>;
   using Frame = MarkerFrame<S, Traits::markerCapacity>;
   using Pose = ActorPose<S, Topology>;
+  using History = OcclusionHistory<S, Topology>;
   /// Array sizes: the topology's counts, or a RuntimeTopology's capacities (the loops run
   /// to topology().limbCount and jointCount).
   static constexpr std::size_t limbCount = Traits::limbCapacity;
@@ -137,7 +155,13 @@ class ActorSolver {
   /// Markers that are not Good or not finite count as not visible.
   /// \return Ok, or InvalidInput when the frame does not carry the marker set's count.
   ///   noexcept, no allocation, no system call.
+  /// Never predicts: SolveOptions::predictOccludedSeconds needs the overload below.
   Status solve(const Frame& frame, Pose& pose) const noexcept;
+  /// The same, remembering the last good motion in `history` (the caller's, one per take)
+  /// and, with SolveOptions::predictOccludedSeconds above 0, predicting the limbs and joints
+  /// that are occluded (Quality::Predicted). With the option at 0 it is solve(frame, pose).
+  /// A pass over the solved pose, so the plain solve's code is untouched by it.
+  Status solve(const Frame& frame, Pose& pose, History& history) const noexcept;
 
   [[nodiscard]] const Calibration<S, Topology>& calibration() const noexcept {
     return calibration_;
@@ -168,6 +192,11 @@ class ActorSolver {
   /// then the calculated joints placed from the refined poses.
   void refine(const std::array<Points, limbCount>& points, std::array<RigidFit<S>, limbCount>& fits,
               const std::array<bool, limbCount>& usable, Pose& pose) const noexcept;
+
+  /// SolveOptions::predictOccludedSeconds, on a solved pose: its NotCalculated limbs held
+  /// from `history` (Predicted), their NotCalculated joints placed from them; then
+  /// `history` updated from the limbs Calculated this frame.
+  void predict(Pose& pose, History& history) const noexcept;
 
   /// The rotation method's per-limb set-up of the template (SvdRotation::Reference), when
   /// it has one.

@@ -8,6 +8,7 @@
 
 #include "kiip/solve/estimate_weight.hpp"
 #include "kiip/solve/solver.hpp"
+#include "kiip/solve/occlusion.hxx"
 
 namespace kiip {
 

@@ -66,6 +66,19 @@ struct Csv {
   std::vector<std::vector<double>> rows;
 };
 
+/// One CSV line's cells, empty ones included.
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
 Csv readCsv(const std::string& path) {
   Csv csv;
   std::ifstream in(path);
@@ -73,14 +86,7 @@ Csv readCsv(const std::string& path) {
   std::string line;
   bool first = true;
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<std::string> cells = splitCsvLine(line);
     if (first) {
       csv.header = cells;
       first = false;
@@ -458,6 +464,71 @@ BOOST_AUTO_TEST_CASE(the_refinement_lowers_the_error_and_leaves_the_same_cells_e
       BOOST_TEST(f.mean() < 0.9 * r.mean());
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(occlusion_prediction_fills_empty_cells_and_names_them) {
+  // --predict-occluded (SolveOptions::predictOccludedSeconds): the joints CSV gains a last
+  // column, "predicted", naming the joints of the row that are predictions; their cells are
+  // filled, every other cell is byte for byte the plain solve's.
+  synth("occluded_noisy.trc", "--occlusions 3 --dropout 0.2 --seed 8 --noise 1");
+  const std::string stem = stemOf("occluded_noisy.trc");
+  const Run plain = solve("occluded_noisy.trc", "_plain", "--gym 0:8");
+  const Run predicted = solve("occluded_noisy.trc", "_predicted", "--gym 0:8 --predict-occluded 0.5");
+  BOOST_TEST_REQUIRE(plain.code == 0, plain.err);
+  BOOST_TEST_REQUIRE(predicted.code == 0, predicted.err);
+  BOOST_TEST(!contains(plain.out, "occlusion prediction"));
+  BOOST_TEST(contains(predicted.out, "  occlusion prediction: up to 0.5 s; "), predicted.out);
+  auto rows = [](const std::string& path) {
+    std::vector<std::vector<std::string>> out;
+    std::istringstream in(slurp(path));
+    std::string line;
+    while (std::getline(in, line)) out.push_back(splitCsvLine(line));
+    return out;
+  };
+  const auto a = rows(at(stem + "_plain.csv"));
+  const auto b = rows(at(stem + "_predicted.csv"));
+  const Csv truth = readCsv(at(stem + ".truth.csv"));
+  std::vector<std::string> header = expectedHeader();
+  BOOST_TEST_REQUIRE((a.at(0) == header));
+  header.push_back("predicted");
+  BOOST_TEST_REQUIRE((b.at(0) == header));
+  BOOST_TEST_REQUIRE(a.size() == b.size());
+  long filled = 0, mismatched = 0;
+  double sum = 0.0, max = 0.0;
+  for (std::size_t r = 1; r < a.size(); ++r) {
+    BOOST_TEST_REQUIRE(b[r].size() == a[r].size() + 1);
+    const std::string& names = b[r].back();
+    for (std::size_t j = 0; j < T::jointCount; ++j) {
+      const std::size_t i = 2 + 3 * j;
+      const std::string name(T::jointName(j));
+      const bool named = (" " + names + " ").find(" " + name + " ") != std::string::npos;
+      if (!named) {
+        mismatched += std::equal(a[r].begin() + static_cast<long>(i), a[r].begin() + static_cast<long>(i) + 3,
+                                 b[r].begin() + static_cast<long>(i)) ? 0 : 1;
+        continue;
+      }
+      // A prediction only where the plain solve had nothing.
+      mismatched += a[r][i].empty() && !b[r][i].empty() ? 0 : 1;
+      double p[3];
+      for (std::size_t c = 0; c < 3; ++c) p[c] = std::stod(b[r][i + c]);
+      const auto& t = truth.rows[r - 1];
+      const double d = std::hypot(p[0] - t[i], p[1] - t[i + 1], p[2] - t[i + 2]);
+      sum += d;
+      max = std::max(max, d);
+      ++filled;
+    }
+  }
+  BOOST_TEST_MESSAGE("--predict-occluded 0.5 (8 s gym + 3 s walk, 1 mm noise, 20 % dropout, 3 occlusions): "
+                     << filled << " cells predicted, mean " << (filled > 0 ? sum / static_cast<double>(filled) : 0.0)
+                     << " mm, max " << max << " mm");
+  BOOST_TEST(mismatched == 0);
+  BOOST_TEST(filled > 0);
+  BOOST_TEST(max < 60.0);  // measured 39.8 mm (6.2 mm mean, 199 cells)
+
+  expectUsageError("solve occluded_noisy.trc --markerset occluded_noisy_trc.markers --gym 0:8 --predict-occluded 0",
+                   "--predict-occluded: expected a positive number of seconds");
+  expectUsageError("solve occluded_noisy.trc --markerset occluded_noisy_trc.markers --gym 0:8 --predict-occluded soon",
+                   "--predict-occluded: expected a number");
 }
 
 BOOST_AUTO_TEST_CASE(the_base_pose_is_the_first_complete_frame_asked_for) {

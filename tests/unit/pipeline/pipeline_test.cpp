@@ -103,6 +103,47 @@ BOOST_AUTO_TEST_CASE(the_synthetic_actor_runs_end_to_end) {
   BOOST_TEST(kiip.framesRejected() == 0U);
 }
 
+BOOST_AUTO_TEST_CASE(occlusion_prediction_runs_through_the_pipeline) {
+  // setSolveOptions' predictOccludedSeconds reaches the pipeline's solve (it keeps the
+  // history): whole-limb occlusions give Predicted limbs, 3 to a host, and every joint the
+  // plain pipeline calculates is the same.
+  kiip::synth::ActorOptions options = shortActor();
+  options.occlusions = 3;
+  kiip::Kiip<kiip::UseLog<kiip::NullLog>> plain{ActorReader(options)};
+  kiip::Kiip<kiip::UseLog<kiip::NullLog>> predicting{ActorReader(options)};
+  BOOST_TEST_REQUIRE(predicting.setSolveOptions({.predictOccludedSeconds = 1.0}).isOk());
+  calibratePipeline(plain, 6.0, 60.0);
+  calibratePipeline(predicting, 6.0, 60.0);
+  std::array<kiip::JointState<double>, 16> a, b;
+  std::array<kiip::LimbState<double>, 17> la, lb;
+  std::array<kiip::UserLimb, 17> user_limbs;
+  int held = 0, user_held = 0, compared = 0;
+  while (plain.update().isOk() && predicting.update().isOk()) {
+    if (!plain.hasNewActorJoints()) continue;
+    plain.getActorJoints(a);
+    predicting.getActorJoints(b);
+    plain.getLimbs(la);
+    predicting.getLimbs(lb);
+    predicting.getLimbs(user_limbs);
+    for (std::size_t j = 0; j < 16; ++j) {
+      BOOST_TEST_REQUIRE(((a[j].quality == kiip::Quality::Calculated) ==
+                          (b[j].quality == kiip::Quality::Calculated)));
+      if (a[j].quality == kiip::Quality::Calculated) BOOST_TEST_REQUIRE((a[j].position == b[j].position));
+    }
+    for (std::size_t l = 0; l < 17; ++l) {
+      BOOST_TEST_REQUIRE((la[l].quality != kiip::Quality::Predicted));
+      if (lb[l].quality != kiip::Quality::Predicted) continue;
+      BOOST_TEST((la[l].quality == kiip::Quality::NotCalculated));
+      ++held;
+      user_held += user_limbs[l].quality == 3 ? 1 : 0;
+    }
+    ++compared;
+  }
+  BOOST_TEST(compared > 300);
+  BOOST_TEST(held > 0);
+  BOOST_TEST(user_held == held);
+}
+
 BOOST_AUTO_TEST_CASE(a_z_up_row_vector_host_sees_the_same_motion) {
   kiip::Kiip<kiip::UseLog<kiip::NullLog>> maya{ActorReader(shortActor())};
   kiip::Kiip<kiip::UseLog<kiip::NullLog>, kiip::UseConvention<kiip::ZUpRow>> c4{

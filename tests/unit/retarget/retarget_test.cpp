@@ -352,6 +352,15 @@ BOOST_AUTO_TEST_CASE(a_lost_limb_holds_and_says_so) {
   }
   retargeter.retarget(take.poses[12], out);
   BOOST_TEST((out.quality[elbow] == Quality::Calculated));
+  // A limb the solver's occlusion prediction held (finite, but a guess) is lost too: the
+  // character holds its own last measured pose.
+  const Mat3d held_again = out.worldRotation[elbow];
+  auto predicted = take.poses[13];
+  predicted.limbs[Fb::lower_arm[0]].quality = Quality::Predicted;
+  predicted.limbs[Fb::lower_arm[0]].deltaRotation = Mat3d::Identity();
+  retargeter.retarget(predicted, out);
+  BOOST_TEST((out.quality[elbow] == Quality::NotCalculated));
+  BOOST_TEST(angleDeg(out.worldRotation[elbow], held_again) == 0.0, boost::test_tools::tolerance(1e-9));
 }
 
 BOOST_AUTO_TEST_CASE(retarget_does_not_allocate) {

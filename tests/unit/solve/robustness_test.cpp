@@ -226,13 +226,31 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_full_body, S, Scala
   for (std::size_t k = 0; k < 50; ++k) frames.push_back(f.frame(k));
   frames[3].markers[7].quality = kiip::MarkerQuality::Bad;
   frames[4].markers[9].position.x() += S(0.1);
+  // Occlusion prediction on, through the history overload: the left forearm and hand hidden
+  // in frames 10-29, so that limbs are held and joints placed from them.
+  const kiip::SolveOptions predicting{.predictOccludedSeconds = 1.0};
+  const kiip::ActorSolver<S, FullBody, SvdRotation> svd_predicting(f.calibration, predicting);
+  const kiip::ActorSolver<S, FullBody, kiip::TriangleRotation> triangle_predicting(f.calibration,
+                                                                                  predicting);
+  for (std::size_t k = 10; k < 30; ++k)
+    for (const char* limb : {"lower_arm_l", "hand_l"})
+      for (int i = 0; i < Body::limbMarkers[static_cast<std::size_t>(Body::limbIndex(limb))]; ++i)
+        frames[k].markers[static_cast<std::size_t>(
+            Body::markerOffset[static_cast<std::size_t>(Body::limbIndex(limb))] + i)].quality =
+            kiip::MarkerQuality::Unknown;
+  kiip::OcclusionHistory<S, FullBody> svd_history, triangle_history;
   kiip::ActorPose<S, FullBody> pose;
+  int predicted = 0;
   const kiip::test::AllocationCounter allocations;
   for (const auto& frame : frames) {
     (void)svd.solve(frame, pose);
     (void)triangle.solve(frame, pose);
+    (void)svd_predicting.solve(frame, pose, svd_history);
+    predicted += pose.joints[static_cast<std::size_t>(Body::jointIndex("wrist_l"))].quality == Quality::Predicted;
+    (void)triangle_predicting.solve(frame, pose, triangle_history);
   }
   BOOST_TEST(allocations.count() == 0);
+  BOOST_TEST(predicted == 20);
 }
 
 BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_arm_jig, S, Scalars) {
