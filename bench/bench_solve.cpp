@@ -4,7 +4,9 @@
 // frame, JacobiSVD), so the speed-up is a ratio read from one run; and the solve without its
 // marker consistency check (the solve before it) beside the solve with it, on clean frames
 // and on frames that each carry a label error; and the solve with its joint-constrained
-// refinement (issue 12) beside the plain one.
+// refinement (issue 12) beside the plain one; and the solve with occlusion prediction
+// (SolveOptions::predictOccludedSeconds) beside it, on whole frames and on frames with two
+// neighbouring limbs hidden half of the time.
 #include <benchmark/benchmark.h>
 
 #include <kiip/calibration/calibrate.hpp>
@@ -213,6 +215,36 @@ void BM_SolveRefined(benchmark::State& state) {
   solveFrames(state, solver, s.performance);
 }
 
+// Occlusion prediction on (1 s), through solve(frame, pose, history). `Occluded`: the left
+// forearm and hand hidden for 0.5 s of every 1 s, so that half of the frames hold both and
+// place the wrist from them; otherwise every limb is seen and the cost is the history's update.
+template <class S, class Rotation, bool Occluded>
+void BM_SolvePredicting(benchmark::State& state) {
+  const auto& s = scene<S>();
+  static const Frames<S> frames = [&] {
+    Frames<S> out = s.performance;
+    if (!Occluded) return out;
+    const int first = Body::markerOffset[static_cast<std::size_t>(Body::limbIndex("lower_arm_l"))];
+    const int end = Body::markerOffset[static_cast<std::size_t>(Body::limbIndex("hand_l"))] +
+                    Body::limbMarkers[static_cast<std::size_t>(Body::limbIndex("hand_l"))];
+    for (std::size_t k = 0; k < out.size(); ++k)
+      if (k % 120 >= 60)
+        for (int m = first; m < end; ++m) out[k].markers[static_cast<std::size_t>(m)].quality = kiip::MarkerQuality::Unknown;
+    return out;
+  }();
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(
+      s.calibration, kiip::SolveOptions{.predictOccludedSeconds = 1.0});
+  typename decltype(solver)::History history;
+  typename decltype(solver)::Pose pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve(frames[k], pose, history));
+    benchmark::DoNotOptimize(pose);
+    if (++k == frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 // Every frame spoiled by one label error (the four kinds in turn, 50 mm jumps): the check's
 // repairs at their most frequent, far above any real take's rate.
 template <class S, class Rotation>
@@ -240,13 +272,19 @@ void BM_SolveReference(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+/// `Correct`: CalibrationOptions::correctRotationNoise (its per-frame measurement; for the
+/// triangle policy a least-squares fit of every frame as well).
+template <class Rotation = kiip::SvdRotation, bool Correct = true>
 void BM_Calibrate(benchmark::State& state) {
   const auto& s = scene<double>(static_cast<double>(state.range(0)) / 120.0);
   kiip::Calibration<double, kiip::FullBody> calibration;
   kiip::CalibrationReport<kiip::FullBody> report;
+  kiip::CalibrationOptions options;
+  options.correctRotationNoise = Correct;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(kiip::calibrate<kiip::SvdRotation>(
-        s.base, std::span<const kiip::MarkerFrame<double, 62>>(s.gym), calibration, report));
+    benchmark::DoNotOptimize(kiip::calibrate<Rotation>(
+        s.base, std::span<const kiip::MarkerFrame<double, 62>>(s.gym), calibration, report,
+        options));
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
 }
@@ -278,12 +316,26 @@ BENCHMARK(BM_SolveRefined<float, kiip::SvdRotation>)->Name("solve/full_body/floa
     ->Arg(3);
 BENCHMARK(BM_SolveRefined<double, kiip::TriangleRotation>)
     ->Name("solve/full_body/double/triangle/refined")->Arg(1)->Arg(3);
+BENCHMARK(BM_SolvePredicting<double, kiip::SvdRotation, false>)
+    ->Name("solve/full_body/double/svd/predicting");
+BENCHMARK(BM_SolvePredicting<double, kiip::SvdRotation, true>)
+    ->Name("solve/full_body/double/svd/predicting/forearm_and_hand_hidden_half_the_time");
+BENCHMARK(BM_SolvePredicting<double, kiip::TriangleRotation, false>)
+    ->Name("solve/full_body/double/triangle/predicting");
 BENCHMARK(BM_SolveLabelErrors<double, kiip::SvdRotation>)
     ->Name("solve/full_body/double/svd/label_error_every_frame");
 BENCHMARK(BM_SolveLabelErrors<double, kiip::TriangleRotation>)
     ->Name("solve/full_body/double/triangle/label_error_every_frame");
 BENCHMARK(BM_SolveReference)->Name("solve/full_body/double/reference");
 BENCHMARK(BM_Calibrate)->Name("calibrate/full_body/double")->Arg(1200)->Arg(12000)->Arg(60000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Calibrate<kiip::SvdRotation, false>)
+    ->Name("calibrate/full_body/double/no_rotation_noise_correction")->Arg(12000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Calibrate<kiip::TriangleRotation>)->Name("calibrate/full_body/double/triangle")
+    ->Arg(12000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Calibrate<kiip::TriangleRotation, false>)
+    ->Name("calibrate/full_body/double/triangle/no_rotation_noise_correction")->Arg(12000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CalibrateReference)->Name("calibrate/full_body/double/reference")->Arg(1200)
     ->Arg(12000)->Arg(60000)->Unit(benchmark::kMillisecond);

@@ -765,10 +765,11 @@ struct HarderAggregate {
       if (jointMean(j) > jointMean(w)) w = j;
     return w;
   }
+  /// The least-covered joint's share of its joint-frames that are calculated.
   [[nodiscard]] double coverage() const {
-    long n = 0;
-    for (const long c : calculated) n += c;
-    return jointFrames > 0 ? static_cast<double>(n) / static_cast<double>(jointFrames) : 0.0;
+    if (jointFrames == 0) return 0.0;
+    const double per_joint = static_cast<double>(jointFrames) / Body::jointCount;
+    return static_cast<double>(*std::min_element(calculated.begin(), calculated.end())) / per_joint;
   }
 };
 
@@ -778,6 +779,8 @@ struct HarderCase {
   bool perfectCalibration = false;
   bool causal = false;
   bool refine = false;  ///< SolveOptions::refineSkeleton (kiip solve --refine)
+  /// Section B's dropout row on top: 10 % dropout and six 0.3 s whole-limb occlusions.
+  bool dropoutAndOcclusions = false;
 };
 
 constexpr std::array<double, 3> harder_heights{1.55, 1.75, 1.95};
@@ -793,6 +796,10 @@ HarderAggregate harderSweep(const HarderCase& c, int seeds) {
       o.leadInSeconds = 0.5;
       o.noiseMm = 1.0;
       o.realism = c.realism;
+      if (c.dropoutAndOcclusions) {
+        o.dropout = 0.1;
+        o.occlusions = 6;
+      }
       const kiip::synth::Actor actor(o);
       ActorOptions clean = o;
       clean.noiseMm = 0.0;
@@ -837,9 +844,12 @@ void printHarderTables(int seeds, std::string_view only_rows) {
               "per-frame solve's. \"mean\": over all calculated joint-frames of a run; \"worst\n"
               "joint\": the joint with the largest mean over every run's frames pooled; \"worst\n"
               "joint-frame\": the largest single error of any run. Issue 12's target on the\n"
-              "harder actor: mean <= 1.15 mm, no joint above 1.6 mm mean, worst joint-frame <= 5 mm.\n\n",
+              "harder actor: mean <= 1.15 mm, no joint above 1.6 mm mean, worst joint-frame <= 5 mm;\n"
+              "with 10 %% dropout and six 0.3 s whole-limb occlusions (the dropout rows; the\n"
+              "gym has the dropout too): every joint >= 99.5 %% calculated, worst joint-frame\n"
+              "<= 8 mm, mean <= 1.5 mm. \"coverage\": the least-covered joint's share.\n\n",
               seeds, 3 * seeds);
-  std::printf("| actor | rotation | calibration | filter | mean mm, average | mean mm, worst run | worst joint: its mean mm | worst joint-frame mm (joint) | coverage %% | target met |\n");
+  std::printf("| actor | rotation | calibration | filter | mean mm, average | mean mm, worst run | worst joint: its mean mm | worst joint-frame mm (joint) | coverage %%, worst joint | target met |\n");
   std::printf("| --- | --- | --- | --- | ---: | ---: | --- | --- | ---: | --- |\n");
   const Realism harder = Realism::harder();
   auto only = [&](auto change) {
@@ -852,9 +862,12 @@ void printHarderTables(int seeds, std::string_view only_rows) {
       {"harder (Realism::harder())", harder},
       {"harder (Realism::harder())", harder, true},
       {"harder, causal filter", harder, false, true},
+      {"harder + 10 % dropout + 6 x 0.3 s occlusions", harder, false, false, false, true},
+      {"generous + 10 % dropout + 6 x 0.3 s occlusions", Realism{}, false, false, false, true},
       {"generous, refined (--refine)", Realism{}, false, false, true},
       {"harder, refined (--refine)", harder, false, false, true},
       {"harder, refined (--refine)", harder, true, false, true},
+      {"harder, refined + causal filter", harder, false, true, true},
       {"gym range 1/3 only", only([](Realism& r) { r.gymRangeScale = 1.0 / 3.0; })},
       {"3-8 cm clusters on 15 mm stand-offs only", only([&](Realism& r) {
          r.clusterLimbs = harder.clusterLimbs;
@@ -886,7 +899,11 @@ void printHarderTables(int seeds, std::string_view only_rows) {
       const std::size_t w = a.worstJoint();
       const std::string_view worst = Body::jointName(w);
       const std::string_view worst_frame = Body::jointName(a.worstMaxJoint);
-      const bool met = a.averageMean <= 1.15 && a.jointMean(w) <= 1.6 && a.worstMax <= 5.0;
+      // Issue 12's targets: with dropout and occlusions every joint >= 99.5 % calculated,
+      // worst joint-frame <= 8 mm, mean <= 1.5 mm; otherwise the raw 1 mm targets.
+      const bool met = c.dropoutAndOcclusions
+                           ? a.coverage() >= 0.995 && a.worstMax <= 8.0 && a.averageMean <= 1.5
+                           : a.averageMean <= 1.15 && a.jointMean(w) <= 1.6 && a.worstMax <= 5.0;
       std::printf("| %s | %s | %s | %s | %s | %s | %.*s: %s | %s (%.*s) | %.2f | %s |\n", c.name,
                   rotationName<Rotation>(), c.perfectCalibration ? "noise-free" : "noisy",
                   c.causal ? "causal" : "none", cell(a.averageMean, 3).c_str(),
@@ -895,7 +912,7 @@ void printHarderTables(int seeds, std::string_view only_rows) {
                   static_cast<int>(worst_frame.size()), worst_frame.data(), a.coverage() * 100.0,
                   met ? "yes" : "**no**");
       if (c.realism.clusterLimbs == harder.clusterLimbs && c.realism.artefact() &&
-          c.realism.asymmetry > 0.0 && !c.causal && !c.refine)
+          c.realism.asymmetry > 0.0 && !c.causal && !c.refine && !c.dropoutAndOcclusions)
         details.emplace_back(std::string(rotationName<Rotation>()) +
                                  (c.perfectCalibration ? ", noise-free calibration" : ", noisy calibration"),
                              a);

@@ -14,6 +14,7 @@
 #include "kiip/calibration/base_pose.hpp"
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/calibration/detail/residual_histogram.hpp"
+#include "kiip/calibration/detail/rotation_noise.hpp"
 #include "kiip/calibration/joint_centres.hpp"
 #include "kiip/calibration/report.hpp"
 #include "kiip/core/status.hpp"
@@ -47,6 +48,10 @@ struct CalibrationOptions {
   /// all. A template is a mean, so its noise falls as 1 / sqrt(frames): 2,000 frames leave
   /// 2 % of the marker noise. The joint systems always use every gym frame.
   std::size_t templateSamples = 2000;
+  /// Correct each joint's system for the noise of its limbs' fitted rotations, measured from
+  /// their fit residuals (docs/mathematics.md, "Rotation noise"). Off, a joint that moved little
+  /// seen through a small cluster is pulled towards the clusters by many millimetres.
+  bool correctRotationNoise = true;
 
   /// InvalidInput naming the first option out of range (angles, floors and counts not
   /// negative, outlierFactor and medianSamples positive, none NaN or infinite), or Ok.
@@ -210,6 +215,8 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
     systems[j].origin = prior[j];
   }
   std::array<detail::ResidualHistogram, LC> residuals{};
+  detail::LimbRotationNoise<Rotation, Topology> rotation_noise(T);
+  rotation_noise.setTemplates(work.markerTemplate);
   report = CalibrationReport<Topology>{};
   report.topology = T;
   report.gymFrames = static_cast<int>(gym.size());
@@ -222,6 +229,7 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
       residuals[l].add(fits[l].rms);
       ++(usable[l] ? report.limbs[l].framesFitted : report.limbs[l].framesRejected);
     }
+    if (options.correctRotationNoise) rotation_noise.add(frame, work.markerTemplate, fits, usable);
     for (std::size_t j = 0; j < J; ++j) {
       const auto a = static_cast<std::size_t>(T.jointParent[j]);
       const auto b = static_cast<std::size_t>(T.jointChild[j]);
@@ -239,6 +247,14 @@ Status calibrate(const MarkerFrame<S, M>& base_pose, std::span<const MarkerFrame
   for (std::size_t l = 0; l < L; ++l) {
     work.typicalResidual[l] = residuals[l].median();
     report.limbs[l].typicalResidualMm = residuals[l].median() * 1e3;
+  }
+  if (options.correctRotationNoise) {
+    for (std::size_t j = 0; j < J; ++j) {
+      const auto a = static_cast<std::size_t>(T.jointParent[j]);
+      const auto b = static_cast<std::size_t>(T.jointChild[j]);
+      systems[j].setRotationNoise(rotation_noise.shrink(a), centroid[a], rotation_noise.shrink(b),
+                                  centroid[b]);
+    }
   }
   for (std::size_t j = 0; j < J; ++j) {
     const JointSolution solution =

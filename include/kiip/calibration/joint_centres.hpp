@@ -2,7 +2,7 @@
 // The functional joint-centre method (docs/mathematics.md, "Joint centres"; SCoRE): the 6x6 normal
 // equations of R_a c_a + d_a = R_b c_b + d_b accumulated over the gym frames in constant memory,
 // solved with a pseudo-inverse truncated relative to a prior, so a hinge gets the point on its axis
-// nearest the prior.
+// nearest the prior; corrected for the bias that noisy limb rotations put into the sums.
 #pragma once
 
 #include <algorithm>
@@ -34,6 +34,17 @@ struct JointSystem {
   /// the end instead of one per frame.
   double minCosRelativeAngle = 1.0;
 
+  /// The rotation noise of each limb's fits (docs/mathematics.md, "Rotation noise"): a noisy
+  /// fit R̂ = R exp([ω]) has E[R̂] = R (I − S) with S = (tr Σ I − Σ) / 2, Σ the covariance of
+  /// ω in the limb's template frame, so Σ Q shrinks and the centres are pulled towards the
+  /// limbs' marker centroids, by far more than the noise when the joint moved little. With S
+  /// and the offsets u = origin − centroid set (setRotationNoise), normal() and
+  /// correctedRhs() are the noise-free system's estimates. Zero: no correction.
+  Mat3d parentShrink = Mat3d::Zero();
+  Mat3d childShrink = Mat3d::Zero();
+  Vec3d parentOffset = Vec3d::Zero();
+  Vec3d childOffset = Vec3d::Zero();
+
   /// Adds one frame in which both limbs have a transform (parent a, child b). noexcept,
   /// no allocation.
   template <class S>
@@ -52,17 +63,57 @@ struct JointSystem {
     minCosRelativeAngle = std::min(minCosRelativeAngle, (Q.trace() - 1.0) / 2.0);
   }
 
-  /// N = Σ MᵀM.
+  /// Sets the correction (both shrinks and the limbs' template centroids; see parentShrink).
+  void setRotationNoise(const Mat3d& parent_shrink, const Vec3d& parent_centroid,
+                        const Mat3d& child_shrink, const Vec3d& child_centroid) noexcept {
+    parentShrink = parent_shrink;
+    childShrink = child_shrink;
+    parentOffset = origin - parent_centroid;
+    childOffset = origin - child_centroid;
+  }
+
+  /// The sums cleared, the origin and the correction kept.
+  [[nodiscard]] JointSystem emptyLike() const noexcept {
+    JointSystem out;
+    out.origin = origin;
+    out.parentShrink = parentShrink;
+    out.childShrink = childShrink;
+    out.parentOffset = parentOffset;
+    out.childOffset = childOffset;
+    return out;
+  }
+
+  /// N = Σ MᵀM as accumulated: for the residual at a solution.
+  [[nodiscard]] Mat6 rawNormal() const noexcept { return normalOf(sumRelative); }
+
+  /// N with Σ Q corrected for the rotation noise, (I + S_a) Σ Q (I + S_b): for the solve.
   [[nodiscard]] Mat6 normal() const noexcept {
-    Mat6 n = Mat6::Identity() * static_cast<double>(frames);
-    n.topRightCorner<3, 3>() = -sumRelative;
-    n.bottomLeftCorner<3, 3>() = -sumRelative.transpose();
-    return n;
+    return normalOf(sumRelative + parentShrink * sumRelative + sumRelative * childShrink);
+  }
+
+  /// g corrected likewise. The noise is independent of each limb's marker centroid, not of
+  /// the origin, so the correction applies to the equations relative to the centroids
+  /// (x + u): g_c = diag(I + S_a, I + S_b) (g + N u) − N_c u.
+  [[nodiscard]] Vec6 correctedRhs() const noexcept {
+    Vec6 u;
+    u << parentOffset, childOffset;
+    Vec6 centred = rhs + rawNormal() * u;
+    centred.head<3>() += parentShrink * centred.head<3>();
+    centred.tail<3>() += childShrink * centred.tail<3>();
+    return centred - normal() * u;
   }
 
   /// Radians: the largest rotation of b relative to a seen.
   [[nodiscard]] double maxRelativeAngle() const noexcept {
     return std::acos(std::clamp(minCosRelativeAngle, -1.0, 1.0));
+  }
+
+ private:
+  [[nodiscard]] Mat6 normalOf(const Mat3d& sum_relative) const noexcept {
+    Mat6 n = Mat6::Identity() * static_cast<double>(frames);
+    n.topRightCorner<3, 3>() = -sum_relative;
+    n.bottomLeftCorner<3, 3>() = -sum_relative.transpose();
+    return n;
   }
 };
 
@@ -100,7 +151,7 @@ JointSolution solveJointSystem(const System& system, const Vec3d& prior, double 
   const double cut = n * (1.0 - std::cos(min_axis_motion));
   Vec6 x0;
   x0 << relative_prior, relative_prior;
-  const Vec6 g = system.rhs - normal * x0;
+  const Vec6 g = system.correctedRhs() - normal * x0;
   Vec6 x = x0;
   double smallest_kept = 0.0;
   for (int i = 0; i < 6; ++i) {
@@ -112,7 +163,7 @@ JointSolution solveJointSystem(const System& system, const Vec3d& prior, double 
   }
   out.condition = smallest_kept > 0.0 ? values[5] / smallest_kept : 0.0;
   out.leastAxisMotion = std::acos(std::clamp(1.0 - std::max(values[0], 0.0) / n, -1.0, 1.0));
-  const double squared = x.dot(normal * x) - 2.0 * system.rhs.dot(x) +
+  const double squared = x.dot(system.rawNormal() * x) - 2.0 * system.rhs.dot(x) +
                          system.rhsSquaredNorm;
   out.rmsResidual = std::sqrt(std::max(squared, 0.0) / n);
   out.inParent = x.head<3>() + system.origin;

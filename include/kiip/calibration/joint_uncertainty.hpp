@@ -22,7 +22,7 @@ namespace kiip {
 /// second and more) that neighbouring blocks are not one soft-tissue wobble.
 inline constexpr int kUncertaintyBlocks = 8;
 
-/// `into += from` (both with the same origin).
+/// `into += from` (both with the same origin and rotation-noise correction).
 inline void accumulate(JointSystem& into, const JointSystem& from) noexcept {
   into.sumRelative += from.sumRelative;
   into.rhs += from.rhs;
@@ -38,16 +38,20 @@ struct BlockedJointSystem {
   void setOrigin(const Vec3d& origin) noexcept {
     for (auto& b : blocks) b.origin = origin;
   }
+  /// JointSystem::setRotationNoise on every block (after setOrigin).
+  void setRotationNoise(const Mat3d& parent_shrink, const Vec3d& parent_centroid,
+                        const Mat3d& child_shrink, const Vec3d& child_centroid) noexcept {
+    for (auto& b : blocks)
+      b.setRotationNoise(parent_shrink, parent_centroid, child_shrink, child_centroid);
+  }
   [[nodiscard]] JointSystem total() const noexcept {
-    JointSystem sum;
-    sum.origin = blocks[0].origin;
+    JointSystem sum = blocks[0].emptyLike();
     for (const auto& b : blocks) accumulate(sum, b);
     return sum;
   }
   /// The system without block `left_out` (its angle range is the whole one's).
   [[nodiscard]] JointSystem without(std::size_t left_out) const noexcept {
-    JointSystem sum;
-    sum.origin = blocks[0].origin;
+    JointSystem sum = blocks[0].emptyLike();
     for (std::size_t b = 0; b < blocks.size(); ++b)
       if (b != left_out) accumulate(sum, blocks[b]);
     sum.minCosRelativeAngle = std::min(sum.minCosRelativeAngle, blocks[left_out].minCosRelativeAngle);
@@ -104,7 +108,7 @@ CentreEstimate solveCentre(const System& system, const Vec3d& prior, bool hinge)
   const Vec6& values = eigen.eigenvalues();
   out.leastDirection = eigen.eigenvectors().col(0);
   const double cut = n * (1.0 - std::cos(kNoMotion));
-  const Vec6 g = system.rhs - normal * out.x;
+  const Vec6 g = system.correctedRhs() - normal * out.x;
   double smallest_kept = 0.0;
   for (int i = hinge ? 1 : 0; i < 6; ++i) {
     if (values[i] <= cut) continue;
@@ -121,7 +125,8 @@ CentreEstimate solveCentre(const System& system, const Vec3d& prior, bool hinge)
   out.leastAxisMotion = motion(values[0]);
   out.mostAxisMotion = motion(values[2]);
   const double squared =
-      out.x.dot(normal * out.x) - 2.0 * system.rhs.dot(out.x) + system.rhsSquaredNorm;
+      out.x.dot(system.rawNormal() * out.x) - 2.0 * system.rhs.dot(out.x) +
+      system.rhsSquaredNorm;
   out.rmsResidual = std::sqrt(std::max(squared, 0.0) / n);
   return out;
 }

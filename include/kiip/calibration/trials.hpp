@@ -20,6 +20,7 @@
 #include "kiip/calibration/calibrate.hpp"
 #include "kiip/calibration/calibration.hpp"
 #include "kiip/calibration/detail/residual_histogram.hpp"
+#include "kiip/calibration/detail/rotation_noise.hpp"
 #include "kiip/calibration/joint_uncertainty.hpp"
 #include "kiip/calibration/report.hpp"
 #include "kiip/core/status.hpp"
@@ -274,6 +275,8 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
   std::vector<std::array<int, JC>> rejected(trials.size());
   for (auto& r : rejected) r.fill(0);
   std::array<bool, LC> usable{};
+  detail::LimbRotationNoise<Rotation, Topology> rotation_noise(T);
+  rotation_noise.setTemplates(work.markerTemplate);
   each_frame(1, [&](std::size_t t, std::size_t i, const MarkerFrame<S, M>& frame) {
     fitter.fit(frame, work.markerTemplate, fits);
     for (std::size_t l = 0; l < L; ++l) {
@@ -282,6 +285,7 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
       residuals[l].add(fits[l].rms);
       ++(usable[l] ? report.limbs[l].framesFitted : report.limbs[l].framesRejected);
     }
+    if (options.correctRotationNoise) rotation_noise.add(frame, work.markerTemplate, fits, usable);
     const std::size_t block = uncertaintyBlockOf(i, trials[t].frames.size());
     for (std::size_t j = 0; j < J; ++j) {
       const auto a = static_cast<std::size_t>(T.jointParent[j]);
@@ -300,10 +304,19 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     report.limbs[l].typicalResidualMm = residuals[l].median() * 1e3;
   }
 
-  // Each joint from the trials that move it.
+  // Each joint from the trials that move it, corrected for its limbs' rotation noise.
   std::array<BlockedJointSystem, JC> combined;
   for (std::size_t j = 0; j < J; ++j) {
+    const auto a = static_cast<std::size_t>(T.jointParent[j]);
+    const auto b = static_cast<std::size_t>(T.jointChild[j]);
+    auto correct = [&](BlockedJointSystem& s) {
+      if (options.correctRotationNoise)
+        s.setRotationNoise(rotation_noise.shrink(a), centroid[a], rotation_noise.shrink(b),
+                           centroid[b]);
+    };
+    for (std::size_t t = 0; t < trials.size(); ++t) correct(systems[t * J + j]);
     combined[j].setOrigin(prior[j]);
+    correct(combined[j]);
     JointReport& r = report.joints[j];
     double best_rom = 0.0, best_motion = 0.0;
     std::vector<double> motion(trials.size(), 0.0);

@@ -66,6 +66,7 @@ struct Conditions {
   double performanceSeconds = 20.0;
   kiip::synth::LabelErrorOptions errors{.spacing = 4};
   kiip::SolveOptions solve{};  ///< the check's limits (the off solve is the same, unchecked)
+  kiip::synth::Realism realism{};
 };
 
 /// Limits for rigid clusters and clean noise (the synthetic actor's, rigid plates): the
@@ -114,7 +115,8 @@ Tally measure(const Conditions& c) {
     for (const std::uint64_t seed : c.seeds) {
       const kiip::synth::Actor actor(
           {.seed = seed, .height = height, .performanceSeconds = c.performanceSeconds,
-           .noiseMm = c.noiseMm, .dropout = c.dropout, .occlusions = c.occlusions});
+           .noiseMm = c.noiseMm, .dropout = c.dropout, .occlusions = c.occlusions,
+           .realism = c.realism});
       Frame base;
       actor.frame(actor.basePoseFrame(), base);
       const auto gym = kiip::synth::gymFrames<double>(actor);
@@ -370,6 +372,33 @@ BOOST_AUTO_TEST_CASE(with_dropout_and_occlusions) {
         BOOST_TEST(static_cast<double>(kt.detected) >= 0.8 * static_cast<double>(kt.cases));
       BOOST_TEST(t.falseAlarmRate() <= 1e-3);
     }
+  }
+}
+
+// The harder actor (issue 12: a third of the gym, 3-8 cm clusters on stand-offs, asymmetry,
+// the cluster artefact) but with every marker shown, so that the injector's 62-marker frames
+// apply: the check's relative limits on small clusters. Measured (seeds 1-2 at 1.55 and 1.95 m,
+// 600 cases per kind): detected 99.2-100 % (SVD), 98.3-100 % (triangle: swaps in a limb), so
+// issue 12's 99 % is NOT met everywhere; the largest joint shift 48.6 / 53.4 mm (a missed swap
+// in a small cluster; 350 / 282 mm with the check off), issue 12's 5 mm NOT met. Asserted:
+// 98 %, no false alarm above 0.1 %, never a joint further off than without the check.
+BOOST_AUTO_TEST_CASE(the_harder_actor_with_every_marker) {
+  Conditions c;
+  c.seeds = {1, 2};
+  c.heights = {1.55, 1.95};
+  c.realism = kiip::synth::Realism::harder();
+  c.realism.threeMarkerLimbs = 0;
+  for (const bool svd : {true, false}) {
+    const Tally t = svd ? measure<kiip::SvdRotation>(c) : measure<kiip::TriangleRotation>(c);
+    if (svd)
+      report<kiip::SvdRotation>(t, c);
+    else
+      report<kiip::TriangleRotation>(t, c);
+    for (const KindTally& kt : t.kinds) {
+      BOOST_TEST(static_cast<double>(kt.detected) >= 0.98 * static_cast<double>(kt.cases));
+      BOOST_TEST(kt.maxShiftMm <= kt.maxShiftOffMm + 1e-6);
+    }
+    BOOST_TEST(t.falseAlarmRate() <= 1e-3);
   }
 }
 
