@@ -5,6 +5,7 @@
 //
 //   kiip_accuracy [--seeds N]     N seeds per height for the full-body sweep (default 5)
 //   kiip_accuracy --harder        only the harder actor's table (issue 12)
+#include <kiip/analysis/precision_bound.hpp>
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/filter/causal.hpp>
@@ -688,11 +689,42 @@ struct HarderRun {
   }
 };
 
-/// Calibrates on `calibration_actor`'s base pose (searched for) and gym, then solves
-/// `actor`'s performance (raw, or through the causal filter; with or without the solver's
-/// joint-constrained refinement) against its ground truth.
-/// The two actors differ at most in their noise: a noise-free twin gives the perfect
-/// calibration of the same body, motion and artefact.
+/// Calibrates on `actor`'s base pose (searched for) and gym, through the markers it shows;
+/// false with `failure` set when that fails.
+template <class Rotation>
+bool calibrateOn(const kiip::synth::Actor& actor, kiip::Calibration<double, Shown>& calibration,
+                 std::string& failure) {
+  using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
+  kiip::MarkerFrame<double, Body::markerCount> full;
+  std::vector<Frame> captured(actor.gymEnd());
+  for (std::size_t k = 0; k < captured.size(); ++k) {
+    actor.frame(k, full);
+    kiip::synth::shownFrame(actor, full, captured[k]);
+  }
+  std::size_t base = captured.size();
+  for (std::size_t k = 0; k < captured.size() && base == captured.size(); ++k)
+    if (kiip::isBasePose(captured[k], calibration.topology.markerCount)) base = k;
+  if (base != actor.basePoseFrame()) {
+    failure = "base pose not found";
+    return false;
+  }
+  const std::span<const Frame> gym(captured.data() + actor.gymBegin(),
+                                   actor.gymEnd() - actor.gymBegin());
+  kiip::CalibrationReport<Shown> report;
+  if (const kiip::Status s = kiip::calibrate<Rotation>(captured[base], gym, calibration, report); !s) {
+    failure = std::string(s.reason());
+    return false;
+  }
+  return true;
+}
+
+/// Calibrates on `calibration_actor`, then solves `actor`'s performance (raw, or through the
+/// causal filter; with or without the solver's joint-constrained refinement) against its
+/// ground truth. The two actors differ at most in their noise: a noise-free twin gives the
+/// perfect calibration of the same body, motion and artefact. Its typical fit residuals are
+/// zero, though, and the solver sizes its outlier gates and weights by them, so they are taken
+/// from a calibration on `actor` itself: what such a row isolates is the templates' and the
+/// joint centres' error, not the solver's gates.
 template <class Rotation>
 HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& calibration_actor,
                     bool causal, bool refine) {
@@ -700,25 +732,12 @@ HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& c
   HarderRun run;
   const Shown topology = kiip::synth::shownTopology(actor);
   kiip::MarkerFrame<double, Body::markerCount> full;
-  std::vector<Frame> captured(calibration_actor.gymEnd());
-  for (std::size_t k = 0; k < captured.size(); ++k) {
-    calibration_actor.frame(k, full);
-    kiip::synth::shownFrame(calibration_actor, full, captured[k]);
-  }
-  std::size_t base = captured.size();
-  for (std::size_t k = 0; k < captured.size() && base == captured.size(); ++k)
-    if (kiip::isBasePose(captured[k], topology.markerCount)) base = k;
-  if (base != calibration_actor.basePoseFrame()) {
-    run.failure = "base pose not found";
-    return run;
-  }
-  const std::span<const Frame> gym(captured.data() + calibration_actor.gymBegin(),
-                                   calibration_actor.gymEnd() - calibration_actor.gymBegin());
   kiip::Calibration<double, Shown> calibration(topology);
-  kiip::CalibrationReport<Shown> report;
-  if (const kiip::Status s = kiip::calibrate<Rotation>(captured[base], gym, calibration, report); !s) {
-    run.failure = std::string(s.reason());
-    return run;
+  if (!calibrateOn<Rotation>(calibration_actor, calibration, run.failure)) return run;
+  if (&calibration_actor != &actor) {
+    kiip::Calibration<double, Shown> noisy(topology);
+    if (!calibrateOn<Rotation>(actor, noisy, run.failure)) return run;
+    calibration.typicalResidual = noisy.typicalResidual;
   }
   kiip::SolveOptions solve_options;
   solve_options.refineSkeleton = refine;
@@ -744,6 +763,40 @@ HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& c
       }
     }
   }
+  run.ok = true;
+  return run;
+}
+
+/// The information limit of `actor`'s performance (docs/accuracy.md, "The information
+/// limit"): per joint-frame, the mean error the Cramér–Rao bound predicts for a solve of that
+/// frame alone, from its noise-free twin's marker positions and the true joint centres, at
+/// the actor's noise. Every 4th frame: the geometry changes slowly.
+HarderRun runInformationLimit(const kiip::synth::Actor& twin, double noise_mm) {
+  using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
+  HarderRun run;
+  const Shown topology = kiip::synth::shownTopology(twin);
+  kiip::MarkerFrame<double, Body::markerCount> full;
+  Frame frame;
+  std::array<kiip::Mat3d, Body::jointCount> covariance;
+  for (std::size_t k = twin.performanceBegin(); k < twin.frameCount(); k += 4) {
+    twin.frame(k, full);
+    kiip::synth::shownFrame(twin, full, frame);
+    const auto truth = twin.truth<double>(k);
+    ++run.jointFrames;
+    if (!kiip::analysis::jointCovarianceBound<Shown>(topology, frame, truth.joints,
+                                                    noise_mm * 1e-3, covariance))
+      continue;
+    for (std::size_t j = 0; j < Body::jointCount; ++j) {
+      const double expected = kiip::analysis::expectedDistance(covariance[j]) * 1e3;
+      run.sumMm[j] += expected;
+      ++run.calculated[j];
+      if (expected > run.maxMm) {
+        run.maxMm = expected;
+        run.maxJoint = j;
+      }
+    }
+  }
+  run.jointFrames *= Body::jointCount;
   run.ok = true;
   return run;
 }
@@ -781,6 +834,8 @@ struct HarderCase {
   bool refine = false;  ///< SolveOptions::refineSkeleton (kiip solve --refine)
   /// Section B's dropout row on top: 10 % dropout and six 0.3 s whole-limb occlusions.
   bool dropoutAndOcclusions = false;
+  /// Not a solve: the information limit of the same actors (runInformationLimit).
+  bool informationLimit = false;
 };
 
 constexpr std::array<double, 3> harder_heights{1.55, 1.75, 1.95};
@@ -805,7 +860,9 @@ HarderAggregate harderSweep(const HarderCase& c, int seeds) {
       clean.noiseMm = 0.0;
       const kiip::synth::Actor twin(clean);
       const HarderRun run =
-          runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal, c.refine);
+          c.informationLimit
+              ? runInformationLimit(twin, o.noiseMm)
+              : runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal, c.refine);
       ++a.runs;
       if (!run.ok) {
         ++a.failed;
@@ -857,9 +914,14 @@ void printHarderTables(int seeds, std::string_view only_rows) {
     change(r);
     return r;
   };
+  Realism without_artefact = harder;
+  without_artefact.artefactMm = 0.0;
+  without_artefact.artefactDeg = 0.0;
   const std::vector<HarderCase> cases{
       {"generous (default actor)", Realism{}},
+      {.name = "generous: information limit of one frame", .realism = Realism{}, .informationLimit = true},
       {"harder (Realism::harder())", harder},
+      {.name = "harder: information limit of one frame", .realism = harder, .informationLimit = true},
       {"harder (Realism::harder())", harder, true},
       {"harder, causal filter", harder, false, true},
       {"harder + 10 % dropout + 6 x 0.3 s occlusions", harder, false, false, false, true},
@@ -885,11 +947,12 @@ void printHarderTables(int seeds, std::string_view only_rows) {
          r = harder;
          r.gymRangeScale = 1.0;
        })},
-      {"harder without the artefact", only([&](Realism& r) {
-         r = harder;
-         r.artefactMm = 0.0;
-         r.artefactDeg = 0.0;
-       })},
+      {"harder without the artefact", without_artefact},
+      {"harder without the artefact", without_artefact, true},
+      {"harder without the artefact, refined (--refine)", without_artefact, false, false, true},
+      {"harder without the artefact, refined (--refine)", without_artefact, true, false, true},
+      {.name = "harder without the artefact: information limit of one frame",
+       .realism = without_artefact, .informationLimit = true},
   };
   std::vector<std::pair<std::string, HarderAggregate>> details;
   for (const HarderCase& c : cases) {
@@ -905,7 +968,8 @@ void printHarderTables(int seeds, std::string_view only_rows) {
                            ? a.coverage() >= 0.995 && a.worstMax <= 8.0 && a.averageMean <= 1.5
                            : a.averageMean <= 1.15 && a.jointMean(w) <= 1.6 && a.worstMax <= 5.0;
       std::printf("| %s | %s | %s | %s | %s | %s | %.*s: %s | %s (%.*s) | %.2f | %s |\n", c.name,
-                  rotationName<Rotation>(), c.perfectCalibration ? "noise-free" : "noisy",
+                  c.informationLimit ? "any" : rotationName<Rotation>(),
+                  c.informationLimit ? "true templates" : c.perfectCalibration ? "noise-free" : "noisy",
                   c.causal ? "causal" : "none", cell(a.averageMean, 3).c_str(),
                   cell(a.worstRunMean, 3).c_str(), static_cast<int>(worst.size()), worst.data(),
                   cell(a.jointMean(w), 3).c_str(), cell(a.worstMax, 2).c_str(),
@@ -913,12 +977,16 @@ void printHarderTables(int seeds, std::string_view only_rows) {
                   met ? "yes" : "**no**");
       if (c.realism.clusterLimbs == harder.clusterLimbs && c.realism.artefact() &&
           c.realism.asymmetry > 0.0 && !c.causal && !c.refine && !c.dropoutAndOcclusions)
-        details.emplace_back(std::string(rotationName<Rotation>()) +
-                                 (c.perfectCalibration ? ", noise-free calibration" : ", noisy calibration"),
+        details.emplace_back(c.informationLimit
+                                 ? std::string("information limit")
+                                 : std::string(rotationName<Rotation>()) +
+                                       (c.perfectCalibration ? ", noise-free calibration"
+                                                             : ", noisy calibration"),
                              a);
     };
     row.template operator()<SvdRotation>();
-    row.template operator()<TriangleRotation>();
+    // The bound is the data's, not a policy's.
+    if (!c.informationLimit) row.template operator()<TriangleRotation>();
   }
   if (details.empty()) return;
   std::printf("\nThe harder actor per joint: mean error in mm over every run's frames pooled\n"
