@@ -125,7 +125,8 @@ class LimbRotationNoise {
         if (!leastSquaresFits_[l].ok()) continue;
         noise_[l].addExcess(leastSquaresFits_[l].rotation, fits[l].rotation);
       }
-      const double rms = kLeastSquares ? fits[l].rms : leastSquaresFits_[l].rms;
+      double rms = fits[l].rms;
+      if constexpr (!kLeastSquares) rms = leastSquaresFits_[l].rms;
       std::array<Vec3d, static_cast<std::size_t>(Traits::limbMarkerCapacity)> visible;
       int count = 0;
       for (int i = 0; i < topology_.limbMarkers[l]; ++i) {
@@ -144,12 +145,17 @@ class LimbRotationNoise {
 
  private:
   static constexpr bool kLeastSquares = std::is_same_v<Rotation, SvdRotation>;
+  /// Where the policy is SvdRotation its own fits are the least-squares ones: no second fitter.
+  struct NoFitter {
+    explicit NoFitter(const Traits&) noexcept {}
+  };
+  struct NoFits {};
   const Traits& topology_;
   std::array<RotationNoise, Traits::limbCapacity> noise_{};
   std::array<Mat3d, Traits::limbCapacity> whole_;
   std::array<bool, Traits::limbCapacity> wholeValid_{};
-  AllLimbFits<SvdRotation, double, Topology> leastSquares_;
-  Fits leastSquaresFits_;
+  std::conditional_t<kLeastSquares, NoFitter, AllLimbFits<SvdRotation, double, Topology>> leastSquares_;
+  std::conditional_t<kLeastSquares, NoFits, Fits> leastSquaresFits_;
 };
 
 }  // namespace kiip::detail
