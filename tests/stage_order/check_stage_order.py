@@ -25,6 +25,7 @@ STAGE_ORDER = [
     "rotation",
     "convention",
     "fit",          # the limb fits shared by calibration and the solve
+    "analysis",     # the information limit of a per-frame solve (marker-set design, accuracy)
     "calibration",
     "solve",
     "filter",       # causal filters of the solved pose
