@@ -979,7 +979,10 @@ void printHarderTables(int seeds, std::string_view only_rows) {
           c.realism.asymmetry > 0.0 && !c.causal && !c.refine && !c.dropoutAndOcclusions)
         details.emplace_back(c.informationLimit
                                  ? std::string("information limit")
-                                 : std::string(rotationName<Rotation>()) +
+                                 : (c.realism.gymRangeScale == harder.gymRangeScale
+                                        ? std::string()
+                                        : std::string("full gym, ")) +
+                                       rotationName<Rotation>() +
                                        (c.perfectCalibration ? ", noise-free calibration"
                                                              : ", noisy calibration"),
                              a);
