@@ -767,8 +767,8 @@ HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& c
   return run;
 }
 
-/// The information limit of `actor`'s performance (docs/accuracy.md, "The information
-/// limit"): per joint-frame, the mean error the Cramér–Rao bound predicts for a solve of that
+/// The information limit of `twin`'s performance (docs/accuracy.md, "The information limit
+/// of one frame"): per joint-frame, the mean error the Cramér–Rao bound predicts for a solve of that
 /// frame alone, from its noise-free twin's marker positions and the true joint centres, at
 /// the actor's noise. Every 4th frame: the geometry changes slowly.
 HarderRun runInformationLimit(const kiip::synth::Actor& twin, double noise_mm) {

@@ -14,19 +14,11 @@
 #include <numbers>
 
 #include "kiip/core/marker.hpp"
+#include "kiip/core/skew.hpp"
 #include "kiip/core/types.hpp"
 #include "kiip/topology/traits.hpp"
 
 namespace kiip::analysis {
-
-namespace detail {
-/// [v]×, so that [v]× w = v × w.
-inline Mat3d cross(const Vec3d& v) {
-  Mat3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
-}  // namespace detail
 
 /// Writes, for every joint, the smallest covariance (m²) any unbiased estimator of its centre
 /// from this frame's visible markers alone can have: no motion prior, no other frame. The model
@@ -63,7 +55,7 @@ template <class Topology, class S, std::size_t M, class Joints, class Covariance
       const auto j = static_cast<std::size_t>(topology.proximalJoint[l]);
       anchorAt[l] = Vec3d(joints[j].template cast<double>());
       anchor[l] = anchor[p];
-      anchor[l].middleCols(rotation(p), 3) -= detail::cross(anchorAt[l] - anchorAt[p]);
+      anchor[l].middleCols(rotation(p), 3) -= skew<double>(anchorAt[l] - anchorAt[p]);
     }
     for (int i = 0; i < topology.limbMarkers[l]; ++i) {
       const auto& marker = markers.markers[static_cast<std::size_t>(topology.markerOffset[l] + i)];
@@ -71,7 +63,7 @@ template <class Topology, class S, std::size_t M, class Joints, class Covariance
       // δx = δA + δω × (x − A)
       row = anchor[l];
       row.middleCols(rotation(l), 3) -=
-          detail::cross(marker.position.template cast<double>() - anchorAt[l]);
+          skew<double>(marker.position.template cast<double>() - anchorAt[l]);
       information.noalias() += row.transpose() * row;
     }
   }

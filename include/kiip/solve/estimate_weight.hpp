@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <limits>
 
+#include "kiip/core/skew.hpp"
 #include "kiip/rotation/concept.hpp"
 
 namespace kiip {
@@ -49,19 +50,14 @@ S estimateVariance(const LimbPoints<S, N>& points, const std::array<S, M>& varia
                                         S(1e-12) * inertia.trace() * inertia.trace() *
                                             inertia.trace());
   if (!invertible) return infinite;
-  auto skew = [](const Vec3<S>& v) {
-    Mat3<S> m;
-    m << S(0), -v.z(), v.y(), v.z(), S(0), -v.x(), -v.y(), v.x(), S(0);
-    return m;
-  };
-  const Mat3<S> lever = skew(joint - centroid) * inverse;
+  const Mat3<S> lever = skew<S>(joint - centroid) * inverse;
   const S inv_n = S(1) / static_cast<S>(n);
   S total = S(0);
   for (int i = 0; i < points.size; ++i) {
     const auto slot = static_cast<std::size_t>(i);
     if (!points.visible[slot]) continue;
     const Mat3<S> a = Mat3<S>::Identity() * inv_n -
-                      lever * skew(points.reference[slot] - centroid);
+                      lever * skew<S>(points.reference[slot] - centroid);
     total += variance[slot] * a.squaredNorm();
   }
   return total;

@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 
 #include "kiip/calibration/calibration.hpp"
+#include "kiip/core/skew.hpp"
 #include "kiip/rotation/concept.hpp"
 #include "kiip/topology/traits.hpp"
 
@@ -28,13 +29,6 @@ struct SkeletonWeights {
 };
 
 namespace detail {
-
-template <class S>
-Mat3<S> skew(const Vec3<S>& v) noexcept {
-  Mat3<S> m;
-  m << S(0), -v.z(), v.y(), v.z(), S(0), -v.x(), -v.y(), v.x(), S(0);
-  return m;
-}
 
 /// exp([w]x): Rodrigues' formula, with its series below an angle where sin θ / θ rounds.
 template <class S>
@@ -150,7 +144,7 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
         ++n;
       }
       const S w = weights.marker[l];
-      const Mat3<S> ax = detail::skew(sum_a);
+      const Mat3<S> ax = skew(sum_a);
       Mat6& block = h[l];
       block.template topLeftCorner<3, 3>() =
           w * (Mat3<S>::Identity() * sum_aa.trace() - sum_aa) +
@@ -180,8 +174,8 @@ int refineSkeleton(const TopologyTraitsOf<Topology>& topology,
       // gap' = gap + Jp δp − Jc δc with Jp = [−[a]x, I], Jc = [−[c]x, I].
       detail::addPointTerm(a, gap, w, h[parent], rhs[parent]);
       detail::addPointTerm(c, Vec3<S>(-gap), w, h[child], rhs[child]);
-      jp[child] << -detail::skew(a), Mat3<S>::Identity();
-      jc[child] << -detail::skew(c), Mat3<S>::Identity();
+      jp[child] << -skew(a), Mat3<S>::Identity();
+      jc[child] << -skew(c), Mat3<S>::Identity();
       wj[child] = w;
       up[child] = parent;
       linked[child] = true;
