@@ -7,6 +7,8 @@
 // millimetres towards the clusters.
 #include <boost/test/unit_test.hpp>
 
+#include "shown_take.hpp"
+
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/calibration/detail/rotation_noise.hpp>
@@ -92,23 +94,11 @@ double harderMeanMm(std::uint64_t seed, bool noise_free_calibration, bool correc
   clean.noiseMm = 0.0;
   const kiip::synth::Actor twin(clean);
   const kiip::synth::Actor& calibrated = noise_free_calibration ? twin : actor;
-  const Shown topology = kiip::synth::shownTopology(actor);
   kiip::MarkerFrame<double, 62> full;
-  Frame base;
-  calibrated.frame(calibrated.basePoseFrame(), full);
-  kiip::synth::shownFrame(calibrated, full, base);
-  std::vector<Frame> gym(calibrated.gymEnd() - calibrated.gymBegin());
-  for (std::size_t k = 0; k < gym.size(); ++k) {
-    calibrated.frame(calibrated.gymBegin() + k, full);
-    kiip::synth::shownFrame(calibrated, full, gym[k]);
-  }
-  kiip::Calibration<double, Shown> calibration(topology);
-  kiip::CalibrationReport<Shown> report;
   kiip::CalibrationOptions options;
   options.correctRotationNoise = correct;
-  const kiip::Status status =
-      kiip::calibrate<Rotation>(base, std::span<const Frame>(gym), calibration, report, options);
-  BOOST_TEST_REQUIRE(status.isOk(), status.reason());
+  const kiip::Calibration<double, Shown> calibration =
+      kiip::test::calibrateShown<Rotation>(calibrated, options);
   const kiip::ActorSolver<double, Shown, Rotation> solver(calibration);
   kiip::ActorPose<double, Shown> pose;
   Frame frame;

@@ -5,6 +5,8 @@
 // harder actor the solver neither beats the bound (it is a bound) nor sits far above it.
 #include <boost/test/unit_test.hpp>
 
+#include "shown_take.hpp"
+
 #include <kiip/analysis/precision_bound.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/rotation/rotation.hpp>
@@ -201,31 +203,6 @@ BOOST_AUTO_TEST_CASE(the_expected_distance_of_a_gaussian) {
              boost::test_tools::tolerance(0.005));
 }
 
-namespace {
-
-/// The calibration of `actor` through the markers it shows, from its base pose and gym.
-kiip::Calibration<double, kiip::synth::ShownTopology> calibrationOf(const kiip::synth::Actor& actor) {
-  using Shown = kiip::synth::ShownTopology;
-  using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
-  kiip::MarkerFrame<double, 62> full;
-  Frame base;
-  actor.frame(actor.basePoseFrame(), full);
-  kiip::synth::shownFrame(actor, full, base);
-  std::vector<Frame> gym(actor.gymEnd() - actor.gymBegin());
-  for (std::size_t k = 0; k < gym.size(); ++k) {
-    actor.frame(actor.gymBegin() + k, full);
-    kiip::synth::shownFrame(actor, full, gym[k]);
-  }
-  kiip::Calibration<double, Shown> calibration(kiip::synth::shownTopology(actor));
-  kiip::CalibrationReport<Shown> report;
-  const kiip::Status status =
-      kiip::calibrate<kiip::SvdRotation>(base, std::span<const Frame>(gym), calibration, report);
-  BOOST_TEST_REQUIRE(status.isOk(), status.reason());
-  return calibration;
-}
-
-}  // namespace
-
 // The solver on the harder actor without its soft-tissue artefact (the bound models noise
 // only), with the true templates and joint centres (calibrated on the noise-free twin; the
 // typical residuals, which size the solver's gates and weights, from the noisy take), against
@@ -249,8 +226,8 @@ BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
     clean.noiseMm = 0.0;
     const kiip::synth::Actor twin(clean);
     const Shown topology = kiip::synth::shownTopology(actor);
-    kiip::Calibration<double, Shown> calibration = calibrationOf(twin);
-    calibration.typicalResidual = calibrationOf(actor).typicalResidual;
+    kiip::Calibration<double, Shown> calibration = kiip::test::calibrateShown(twin);
+    calibration.typicalResidual = kiip::test::calibrateShown(actor).typicalResidual;
     kiip::SolveOptions refined_options;
     refined_options.refineSkeleton = true;
     const kiip::ActorSolver<double, Shown, kiip::SvdRotation> plain(calibration);

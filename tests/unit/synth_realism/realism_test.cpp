@@ -6,6 +6,8 @@
 // nothing.
 #include <boost/test/unit_test.hpp>
 
+#include "shown_take.hpp"
+
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/rotation/rotation.hpp>
@@ -343,21 +345,8 @@ BOOST_AUTO_TEST_CASE(a_three_marker_limb_still_solves) {
   };
   auto run = [](const ActorOptions& options) {
     const Actor actor(options);
-    const R topology = kiip::synth::shownTopology(actor);
     kiip::MarkerFrame<double, 62> full;
-    Frame base;
-    actor.frame(actor.basePoseFrame(), full);
-    kiip::synth::shownFrame(actor, full, base);
-    std::vector<Frame> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) {
-      actor.frame(actor.gymBegin() + k, full);
-      kiip::synth::shownFrame(actor, full, gym[k]);
-    }
-    kiip::Calibration<double, R> calibration(topology);
-    kiip::CalibrationReport<R> report;
-    const kiip::Status status =
-        kiip::calibrate<kiip::SvdRotation>(base, std::span<const Frame>(gym), calibration, report);
-    BOOST_TEST_REQUIRE(status.isOk(), status.reason());
+    const kiip::Calibration<double, R> calibration = kiip::test::calibrateShown(actor);
     const kiip::ActorSolver<double, R, kiip::SvdRotation> solver(calibration);
     kiip::ActorPose<double, R> pose;
     Frame frame;
