@@ -70,14 +70,7 @@ std::vector<Vec3d> jointTrack(const std::string& csv_path, const std::string& na
   BOOST_TEST_REQUIRE(column < header.size(), name << " not in " << csv_path);
   std::vector<Vec3d> track;
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<std::string> cells = kiip::test::splitCsvLine(line);
     Vec3d p = Vec3d::Constant(nan);
     if (cells.size() > column + 2 && !cells[column].empty())
       p = Vec3d(std::stod(cells[column]), std::stod(cells[column + 1]), std::stod(cells[column + 2]));

@@ -49,6 +49,7 @@ kiip::test::KiipCli& cli() {
 const fs::path& work() { return cli().folder(); }
 std::string at(const std::string& name) { return cli().at(name); }
 using kiip::test::slurp;
+using kiip::test::splitCsvLine;
 using Run = kiip::test::CliRun;
 Run runKiip(const std::string& args) { return cli().run(args); }
 
@@ -65,19 +66,6 @@ struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
 };
-
-/// One CSV line's cells, empty ones included.
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
 
 Csv readCsv(const std::string& path) {
   Csv csv;
