@@ -43,8 +43,10 @@ struct CalibrationTrial {
 /// proximal and the distal joint centres (the limb's mechanical axis); ClusterExtents: the
 /// middle of both limbs' markers projected on the axis. Measured on the three real knees of
 /// docs/accuracy.md (biobuddy left, right; Qualisys right), mean distance from the epicondyle
-/// midpoints: ProximalJoint 22.0, 10.7, 26.9 mm; NeighbourJoints 23.7, 25.2, 26.9 mm;
-/// ClusterExtents 59.8, 64.8, 73.6 mm (lateral clusters sit lateral of the knee).
+/// midpoints, the centre at the placement alone: ProximalJoint 20.7, 10.5, 28.1 mm;
+/// NeighbourJoints 22.8, 24.3, 28.1 mm; ClusterExtents 59.8, 64.8, 73.6 mm (lateral clusters
+/// sit lateral of the knee). The centre then combines the placement with the data along the
+/// axis (QualityOptions::hingePlacementMm): 14.5, 10.5, 28.5 mm with ProximalJoint.
 enum class HingePlacement : std::uint8_t { ProximalJoint, NeighbourJoints, ClusterExtents };
 
 /// What calibrateTrials adds to CalibrationOptions (docs/pipeline.md, "Calibration quality").
@@ -65,9 +67,11 @@ struct QualityOptions {
   double hingeAxisUncertaintyMm = 10.0;
   double hingeAnisotropy = 3.0;
   /// How far (one sigma) an anatomically placed hinge centre is from the true one along its
-  /// axis: added to a hinge's uncertainty. Measured 20, 5 and 28 mm (RMS 20) along the axis
-  /// from the epicondyle midpoints on three real knees with ProximalJoint (docs/accuracy.md);
-  /// a 3 deg misalignment of a 400 mm femur alone is 21 mm: so 20.
+  /// axis. Measured 20, 5 and 28 mm (RMS 20) along the axis from the epicondyle midpoints on
+  /// three real knees with ProximalJoint (docs/accuracy.md); a 3 deg misalignment of a 400 mm
+  /// femur alone is 21 mm: so 20. Along the axis a hinge centre is the placement and the
+  /// data's unconstrained estimate (axisUncertaintyMm = sd) weighted by their variances, the
+  /// data's weight hingePlacementMm² / (hingePlacementMm² + sd²).
   double hingePlacementMm = 20.0;
   HingePlacement hingePlacement = HingePlacement::ProximalJoint;
   /// Independent samples of the fit residual per trial (see centreSpread): a soft-tissue
@@ -133,8 +137,8 @@ Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
 /// - Uncertainty: a delete-one-block jackknife (each trial cut in kUncertaintyBlocks blocks of
 ///   consecutive frames) plus the normal equations' covariance.
 /// - Hinge: when the unconstrained centre's uncertainty along the least-moved axis is large
-///   (QualityOptions), the centre is placed along the axis: nearest the line through the
-///   neighbouring joint centres, else mid-way along both limbs' markers.
+///   (QualityOptions), the centre is solved on the axis and placed along it from the anatomy
+///   (HingePlacement), combined with the unconstrained estimate there by their variances.
 /// - Frames in which a limb's fit is far above its typical residual (a swapped, jumped or
 ///   ghost marker) are left out; JointReport/LimbReport::framesRejected count them.
 /// \return Ok, or InvalidInput / CalibrationFailed naming the limb or marker (then `out`
@@ -377,19 +381,30 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     JointReport& r = report.joints[j];
     if (!r.calibrated || !r.hinge) continue;
     const BlockedJointSystem& blocked = combined[j];
+    // Along the axis, the data's own (unconstrained) estimate and the anatomical placement
+    // are combined by their variances: the data's weight is sp² / (sp² + sd²), sd its
+    // uncertainty along the axis, sp the placement's (QualityOptions::hingePlacementMm).
+    const double sp2 = quality.hingePlacementMm * quality.hingePlacementMm;
+    const double data_weight = sp2 / (sp2 + r.axisUncertaintyMm * r.axisUncertaintyMm);
     auto solve_hinge = [&](const JointSystem& s) {
+      const Vec3d free_centre = solveCentre(s, prior[j], false).centre();
       CentreEstimate e = solveCentre(s, prior[j], true);
       Vec3d other;
-      placeAlongAxis(e, detail::hingeTarget(j, e, prior[j], work, placed, quality.hingePlacement, other));
+      const Vec3d anatomical =
+          detail::hingeTarget(j, e, prior[j], work, placed, quality.hingePlacement, other);
+      placeAlongAxis(e, anatomical + data_weight * (free_centre - anatomical));
       return e;
     };
     estimate[j] = solve_hinge(blocked.total());
     const CentreSpread spread = centreSpread(
         blocked, estimate[j], quality.independentSamplesPerTrial * std::popcount(r.trials),
         solve_hinge);
-    // Along the axis the anatomical placement's own error counts too.
-    r.uncertaintyMm = std::sqrt(spread.radiusMm() * spread.radiusMm() +
-                                quality.hingePlacementMm * quality.hingePlacementMm);
+    // Across the axis, the hinge solve's own spread; along it, the combination's variance
+    // 1 / (1/sd² + 1/sp²) (sd from the unconstrained spread, which also sees the residual
+    // along the axis that the rank-5 solve's spread leaves out).
+    const double across = spread.radiusMm() * spread.radiusMm() -
+                          std::pow(spread.alongMm(estimate[j].axis()), 2);
+    r.uncertaintyMm = std::sqrt(std::max(across, 0.0) + (1.0 - data_weight) * sp2);
     work.jointInParent[j] = estimate[j].x.template head<3>() + prior[j];
     work.jointInChild[j] = estimate[j].x.template tail<3>() + prior[j];
   }
