@@ -5,6 +5,7 @@
 //
 //   kiip_accuracy [--seeds N]     N seeds per height for the full-body sweep (default 5)
 //   kiip_accuracy --harder        only the harder actor's table (issue 12)
+#include <kiip/calibration/trials.hpp>
 #include <kiip/analysis/precision_bound.hpp>
 #include <kiip/calibration/base_pose.hpp>
 #include <kiip/calibration/calibrate.hpp>
@@ -689,6 +690,10 @@ struct HarderRun {
   }
 };
 
+/// --calibrate-trials: the harder actor's calibrations through calibrateTrials (the route of
+/// `kiip calibrate`) instead of calibrate (that of `kiip solve --gym`).
+bool calibrateWithTrials = false;
+
 /// Calibrates on `actor`'s base pose (searched for) and gym, through the markers it shows;
 /// false with `failure` set when that fails.
 template <class Rotation>
@@ -711,6 +716,18 @@ bool calibrateOn(const kiip::synth::Actor& actor, kiip::Calibration<double, Show
   const std::span<const Frame> gym(captured.data() + actor.gymBegin(),
                                    actor.gymEnd() - actor.gymBegin());
   kiip::CalibrationReport<Shown> report;
+  if (calibrateWithTrials) {
+    // The route of `kiip calibrate GYM`: calibrateTrials with the gym as its one trial.
+    const std::array<kiip::CalibrationTrial<double, Shown::markerCapacity>, 1> trials{{{gym, "gym"}}};
+    if (const kiip::Status s = kiip::calibrateTrials<Rotation>(
+            captured[base], std::span<const kiip::CalibrationTrial<double, Shown::markerCapacity>>(trials),
+            calibration, report);
+        !s) {
+      failure = std::string(s.reason());
+      return false;
+    }
+    return true;
+  }
   if (const kiip::Status s = kiip::calibrate<Rotation>(captured[base], gym, calibration, report); !s) {
     failure = std::string(s.reason());
     return false;
@@ -1018,15 +1035,18 @@ int main(int argc, char** argv) {
       seeds = std::atoi(argv[++i]);
     } else if (arg == "--harder") {
       harder_only = true;
+    } else if (arg == "--calibrate-trials") {
+      calibrateWithTrials = true;
     } else if (arg == "--rows" && i + 1 < argc) {
       only_rows = argv[++i];
     } else if (arg == "--help" || arg == "-h") {
-      std::printf("usage: kiip_accuracy [--seeds N] [--harder [--rows TEXT]]\n"
+      std::printf("usage: kiip_accuracy [--seeds N] [--harder [--rows TEXT] [--calibrate-trials]]\n"
                   "  Prints the accuracy tables of docs/accuracy.md: the arm-jig experiment and\n"
                   "  the full-body actor over N seeds (default 5) x heights 1.5, 1.75, 2.0 m,\n"
                   "  then the harder actor of issue 12 over N seeds x 1.55, 1.75, 1.95 m.\n"
                   "  --harder prints the harder actor's tables only; --rows TEXT only its rows\n"
-                  "  whose name contains TEXT (e.g. --rows refined).\n");
+                  "  whose name contains TEXT (e.g. --rows refined); --calibrate-trials\n"
+                  "  calibrates them as `kiip calibrate GYM` does (calibrateTrials, one trial).\n");
       return 0;
     } else {
       std::fprintf(stderr, "kiip_accuracy: unknown argument '%s' (try --help)\n", argv[i]);

@@ -45,6 +45,10 @@ struct JointReport {
   /// One sigma along the least-moved axis of the unconstrained (rank-6) solution: what
   /// decides the hinge case.
   double axisUncertaintyMm = 0.0;
+  /// A hinge's anatomical placement along its axis, one sigma (QualityOptions::
+  /// hingePlacementMm, or the distance between its two neighbours' feet on the axis when
+  /// larger); the centre takes the placement and the data by these two uncertainties.
+  double placementUncertaintyMm = 0.0;
   bool hinge = false;       ///< solved as a hinge, its centre placed along the axis
   bool calibrated = true;   ///< false: no trial moved it (NotCalibrated)
   std::uint64_t trials = 0; ///< bit t set: trial t was used for this joint

@@ -71,7 +71,8 @@ struct QualityOptions {
   /// three real knees with ProximalJoint (docs/accuracy.md); a 3 deg misalignment of a 400 mm
   /// femur alone is 21 mm: so 20. Along the axis a hinge centre is the placement and the
   /// data's unconstrained estimate (axisUncertaintyMm = sd) weighted by their variances, the
-  /// data's weight hingePlacementMm² / (hingePlacementMm² + sd²).
+  /// data's weight sp² / (sp² + sd²), sp this or the distance between the two neighbouring
+  /// joints' feet on the axis when larger (JointReport::placementUncertaintyMm).
   double hingePlacementMm = 20.0;
   HingePlacement hingePlacement = HingePlacement::ProximalJoint;
   /// Independent samples of the fit residual per trial (see centreSpread): a soft-tissue
@@ -87,12 +88,14 @@ namespace detail {
 /// distal joint when the proximal one is not known; NeighbourJoints: the point of the axis
 /// nearest the line through both when both are known, else as ProximalJoint;
 /// ClusterExtents, or no neighbour known: the middle of both limbs' markers projected on the
-/// axis. `alternative` gets the extents' point, or the joints' one for ClusterExtents.
+/// axis. `feet_apart` gets how far apart along the axis the two neighbours' feet are when both
+/// are known (0 otherwise): both bones are perpendicular to a flexion axis, so a large
+/// distance says the axis is no flexion axis and the placement is not to be trusted.
 template <class Topology>
 Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
                   const Calibration<double, Topology>& c,
                   const std::array<bool, TopologyTraitsOf<Topology>::jointCapacity>& placed,
-                  HingePlacement rule, Vec3d& alternative) noexcept {
+                  HingePlacement rule, double& feet_apart) noexcept {
   const auto& T = c.topology;
   const Vec3d centre = e.centre() + origin;
   const Vec3d axis = e.axis();
@@ -112,16 +115,13 @@ Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
   const int distal = T.distalJointCount[child] == 1 ? T.firstDistalJoint[child] : -1;
   const bool has_from = proximal >= 0 && placed[static_cast<std::size_t>(proximal)];
   const bool has_to = distal >= 0 && placed[static_cast<std::size_t>(distal)];
-  Vec3d neighbours = extents;
   const Vec3d from = has_from ? c.jointInChild[static_cast<std::size_t>(proximal)] : Vec3d::Zero();
   const Vec3d to = has_to ? c.jointInParent[static_cast<std::size_t>(distal)] : Vec3d::Zero();
+  feet_apart = has_from && has_to ? std::abs(axis.dot(from - to)) : 0.0;
+  if (rule == HingePlacement::ClusterExtents || !(has_from || has_to)) return extents - origin;
   if (has_from && has_to && rule == HingePlacement::NeighbourJoints)
-    neighbours = nearestOnAxis(centre, axis, from, to);
-  else if (has_from || has_to)
-    neighbours = centre + axis * axis.dot((has_from ? from : to) - centre);
-  const bool use_extents = rule == HingePlacement::ClusterExtents || !(has_from || has_to);
-  alternative = (use_extents ? neighbours : extents) - origin;
-  return (use_extents ? extents : neighbours) - origin;
+    return nearestOnAxis(centre, axis, from, to) - origin;
+  return centre + axis * axis.dot((has_from ? from : to) - centre) - origin;
 }
 
 }  // namespace detail
@@ -383,15 +383,21 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     const BlockedJointSystem& blocked = combined[j];
     // Along the axis, the data's own (unconstrained) estimate and the anatomical placement
     // are combined by their variances: the data's weight is sp² / (sp² + sd²), sd its
-    // uncertainty along the axis, sp the placement's (QualityOptions::hingePlacementMm).
-    const double sp2 = quality.hingePlacementMm * quality.hingePlacementMm;
+    // uncertainty along the axis, sp the placement's: QualityOptions::hingePlacementMm, or
+    // more when the two neighbours' feet on the axis are further apart than that.
+    double feet_apart = 0.0;
+    (void)detail::hingeTarget(j, solveCentre(blocked.total(), prior[j], true), prior[j], work,
+                              placed, quality.hingePlacement, feet_apart);
+    const double sp = std::max(quality.hingePlacementMm, feet_apart * 1e3);
+    r.placementUncertaintyMm = sp;
+    const double sp2 = sp * sp;
     const double data_weight = sp2 / (sp2 + r.axisUncertaintyMm * r.axisUncertaintyMm);
     auto solve_hinge = [&](const JointSystem& s) {
       const Vec3d free_centre = solveCentre(s, prior[j], false).centre();
       CentreEstimate e = solveCentre(s, prior[j], true);
-      Vec3d other;
+      double unused = 0.0;
       const Vec3d anatomical =
-          detail::hingeTarget(j, e, prior[j], work, placed, quality.hingePlacement, other);
+          detail::hingeTarget(j, e, prior[j], work, placed, quality.hingePlacement, unused);
       placeAlongAxis(e, anatomical + data_weight * (free_centre - anatomical));
       return e;
     };

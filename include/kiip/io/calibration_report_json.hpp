@@ -122,6 +122,10 @@ std::string encodeCalibrationReportJson(const Calibration<S, Topology>& calibrat
     appendJsonNumber(out, r.uncertaintyMm);
     out += ", \"axis_uncertainty_mm\": ";
     appendJsonNumber(out, r.axisUncertaintyMm);
+    if (r.hinge) {
+      out += ", \"placement_uncertainty_mm\": ";
+      appendJsonNumber(out, r.placementUncertaintyMm);
+    }
     out += r.hinge ? ", \"hinge\": true" : ", \"hinge\": false";
     out += calibration.jointCalibrated[j] ? ", \"calibrated\": true" : ", \"calibrated\": false";
     out += ", \"rom_deg\": ";

@@ -198,6 +198,10 @@ BOOST_AUTO_TEST_CASE(biobuddy_calibrate_every_functional_trial_then_solve_the_an
   // within 20 mm.
   BOOST_TEST(jsonHinge(json, "knee_l"));
   BOOST_TEST(jsonHinge(json, "knee_r"));
+  // The placement's sigma: 20 mm, or the distance between the hip's and the ankle's feet on
+  // the axis when larger (measured 5 and 42 mm).
+  BOOST_TEST(jsonNumber(json, "knee_l", "placement_uncertainty_mm") == 20.0);
+  BOOST_TEST(jsonNumber(json, "knee_r", "placement_uncertainty_mm") > 30.0);
   BOOST_TEST(knee_l < 15.0);  // 14.55 measured: met
   BOOST_TEST(knee_r < 15.0);  // 10.49 measured: met
   BOOST_TEST(ankle_l < 20.0);
@@ -230,7 +234,7 @@ BOOST_AUTO_TEST_CASE(qualisys_knee_through_the_cli_agrees_between_the_halves) {
     const Reference pose("biobuddy/anat_pose_ECH.c3d");
     const double error = meanDistance(jointTrack(out(tag + ".csv"), "knee_r"), pose.midpoint("RLFE", "RMFE"));
     BOOST_TEST_MESSAGE("cli qualisys: knee_r vs RLFE/RMFE midpoint " << error << " mm");
-    BOOST_TEST(error < 30.0);  // 28.1 measured: issue 11's 15 mm NOT met
+    BOOST_TEST(error < 30.0);  // 28.5 measured: issue 11's 15 mm NOT met
   }
   const double halves = (centres[1] - centres[2]).norm();
   BOOST_TEST_MESSAGE("cli qualisys: knee_r first vs second half " << halves << " mm");

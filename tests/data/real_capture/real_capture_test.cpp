@@ -151,9 +151,9 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
   for (std::size_t t = 0; t < s.takes.size(); ++t)
     trials.push_back({s.takes[t].range(0, s.takes[t].frames.size()), s.names[t]});
   // Each knee's centre along its axis at the base pose (mm from the epicondyle midpoint, on
-  // the default calibration's axis), per variant, and its data weight in the default.
+  // the default calibration's axis) and the data's weight, per variant.
   std::array<std::array<double, 2>, 6> along{};
-  std::array<double, 2> data_weight{};
+  std::array<std::array<double, 2>, 6> data_weight{};
   std::array<Vec3d, 2> knee_axis;
   for (const int variant : {0, 1, 2, 3, 4, 5}) {
     kiip::QualityOptions quality;  // variant 0: the defaults (HingePlacement::ProximalJoint)
@@ -161,7 +161,7 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
     if (variant == 3) quality.hingePlacement = kiip::HingePlacement::NeighbourJoints;
     if (variant == 2) quality.hingeAxisUncertaintyMm = 1e12;  // never a hinge: rank 6
     if (variant == 4) quality.hingePlacementMm = 1e6;         // the data alone along the axis
-    if (variant == 5) quality.hingePlacementMm = 1e-6;        // the placement alone
+    if (variant == 5) quality.hingePlacementMm = 1e-6;        // the feet's distance alone
     const auto c = kiip::test::calibrateFrom<BiobuddyLegs>(anat.frames[base], trials, quality);
     BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
     BOOST_TEST_MESSAGE(kiip::formatTrialsReport(c.report, trials));
@@ -178,11 +178,10 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
       const auto kk = static_cast<std::size_t>(k);
       const Vec3d error = c.calibration.jointInParent[jj] - 0.5 * (anat.point(a, base) + anat.point(b, base));
       const Vec3d u = c.report.joints[jj].axis;
-      if (variant == 0) {
-        knee_axis[kk] = u;
-        const double sd = c.report.joints[jj].axisUncertaintyMm;
-        data_weight[kk] = 400.0 / (400.0 + sd * sd);
-      }
+      if (variant == 0) knee_axis[kk] = u;
+      const double sd = c.report.joints[jj].axisUncertaintyMm;
+      const double sp = c.report.joints[jj].placementUncertaintyMm;
+      data_weight[static_cast<std::size_t>(variant)][kk] = sp * sp / (sp * sp + sd * sd);
       along[static_cast<std::size_t>(variant)][kk] = error.dot(knee_axis[kk]) * 1e3;
       const Vec3d epicondyles = (anat.point(a, base) - anat.point(b, base)).normalized();
       BOOST_TEST_MESSAGE("  knee " << j << " at the base pose: " << error.norm() * 1e3 << " mm, along the axis "
@@ -191,7 +190,7 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
     }
     static constexpr const char* kVariant[] = {"proximal joint", "cluster extents", "no hinge, rank 6",
                                                "neighbour joints", "the data alone along the axis",
-                                               "the placement alone"};
+                                               "the feet's distance as the placement's uncertainty"};
     BOOST_TEST_MESSAGE("biobuddy (" << kVariant[variant]
                        << "): hip asymmetry " << asymmetry << " mm; knees vs epicondyle midpoints "
                        << knee_l << ", " << knee_r << " mm; ankles vs malleoli midpoints " << ankle_l
@@ -220,20 +219,24 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
     BOOST_TEST((c.report.joints[1].trials >> 2 & 1U) == 1U);
     BOOST_TEST((c.report.joints[1].trials & 1U) == 0U);
   }
-  // Along the axis a hinge centre is the placement and the data's own estimate weighted by
-  // their variances (hingePlacementMm = 20 mm, the data's axisUncertaintyMm): the default lies
-  // where the weights put it between the placement alone and the data alone, and the data
-  // alone is the unconstrained centre's along-axis position (the rank-5 and rank-6 solutions
-  // differ across the axis only).
+  // Along the axis a hinge centre is the placement P and the data's own estimate D weighted
+  // by their variances, w = sp² / (sp² + sd²) (the report's placementUncertaintyMm and
+  // axisUncertaintyMm): D is the unconstrained centre's along-axis position (the rank-5 and
+  // rank-6 solutions differ across the axis only), and the default and the variant with
+  // other weights (hingePlacementMm 1e-6: sp is the feet's distance) give the same P.
   for (std::size_t k = 0; k < 2; ++k) {
-    BOOST_TEST_MESSAGE("knee " << k << " along its axis: placement " << along[5][k] << " mm, data "
-                       << along[4][k] << " mm (rank 6: " << along[2][k] << "), weight of the data "
-                       << data_weight[k] << ", combined " << along[0][k] << " mm");
-    BOOST_TEST(data_weight[k] > 0.0);
-    BOOST_TEST(data_weight[k] < 0.5);
-    BOOST_TEST(along[0][k] == (1.0 - data_weight[k]) * along[5][k] + data_weight[k] * along[4][k],
-               boost::test_tools::tolerance(0.01));
-    BOOST_TEST(std::abs(along[4][k] - along[2][k]) < 1.0);
+    const double data = along[4][k];
+    const double placement = (along[0][k] - data_weight[0][k] * data) / (1.0 - data_weight[0][k]);
+    const double again = (along[5][k] - data_weight[5][k] * data) / (1.0 - data_weight[5][k]);
+    BOOST_TEST_MESSAGE("knee " << k << " along its axis: placement " << placement << " mm (again "
+                       << again << "), data " << data << " mm (rank 6: " << along[2][k]
+                       << "), weight of the data " << data_weight[0][k] << " (" << data_weight[5][k]
+                       << " with the feet's distance alone), combined " << along[0][k] << " mm");
+    BOOST_TEST(data_weight[0][k] > 0.0);
+    BOOST_TEST(data_weight[0][k] < 0.5);
+    BOOST_TEST(data_weight[4][k] > 0.999);
+    BOOST_TEST(placement == again, boost::test_tools::tolerance(1e-6));
+    BOOST_TEST(std::abs(data - along[2][k]) < 1.0);
   }
 }
 
