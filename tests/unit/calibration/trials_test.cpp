@@ -9,7 +9,9 @@
 #include <kiip/io/calibration_report_json.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
+#include <kiip/synth/shown_markers.hpp>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -94,6 +96,64 @@ BOOST_AUTO_TEST_CASE(hinge_knees_are_found_from_their_uncertainty_along_the_axis
     BOOST_TEST_MESSAGE(name << ": hinge centre " << error << " mm from the truth, uncertainty "
                             << r.uncertaintyMm << " mm");
     BOOST_TEST(error < r.uncertaintyMm);
+  }
+}
+
+// The harder actor's gym as one trial (the route of `kiip calibrate GYM`): its uncertainty
+// model, made for soft-tissue artefact, overstates white noise, so elbows and knees whose
+// two- or three-axis motion fixes their centre can pass as hinges, with a dominant axis far
+// from perpendicular to the bone. The foot of a neighbouring joint on such an axis is far
+// from the joint: 125 and 94 mm here with a 20 mm placement sigma. With the sigma at least
+// the distance between the two neighbours' feet (307-313 mm on these elbows) the data
+// outweigh the placement: worst joint 21.4 mm (knee_l, seed 1) and 6.3 mm measured.
+BOOST_AUTO_TEST_CASE(a_false_hinge_on_the_harder_actor_stays_near_its_joint) {
+  using Shown = kiip::synth::ShownTopology;
+  using ShownFrame = kiip::MarkerFrame<double, Shown::markerCapacity>;
+  for (const std::uint64_t seed : {1U, 2U}) {
+    kiip::synth::ActorOptions o;
+    o.seed = seed;
+    o.height = 1.55;
+    o.noiseMm = 1.0;
+    o.gymSeconds = 20.0;
+    o.performanceSeconds = 1.0;
+    o.realism = kiip::synth::Realism::harder();
+    o.realism.artefactMm = 0.0;
+    o.realism.artefactDeg = 0.0;
+    const kiip::synth::Actor actor(o);
+    Frame full;
+    ShownFrame base;
+    actor.frame(actor.basePoseFrame(), full);
+    kiip::synth::shownFrame(actor, full, base);
+    std::vector<ShownFrame> gym(actor.gymEnd() - actor.gymBegin());
+    for (std::size_t k = 0; k < gym.size(); ++k) {
+      actor.frame(actor.gymBegin() + k, full);
+      kiip::synth::shownFrame(actor, full, gym[k]);
+    }
+    const std::vector<kiip::CalibrationTrial<double, Shown::markerCapacity>> trials{
+        {std::span<const ShownFrame>(gym), "gym"}};
+    kiip::Calibration<double, Shown> calibration(kiip::synth::shownTopology(actor));
+    kiip::CalibrationReport<Shown> report;
+    const kiip::Status status = kiip::calibrateTrials<kiip::SvdRotation>(
+        base, std::span<const kiip::CalibrationTrial<double, Shown::markerCapacity>>(trials),
+        calibration, report);
+    BOOST_TEST_REQUIRE(status.isOk(), status.reason());
+    int hinges = 0;
+    double worst = 0.0, worst_hinge = 0.0;
+    for (std::size_t j = 0; j < Body::jointCount; ++j) {
+      const double error = (calibration.jointInParent[j] - actor.restJoint(j)).norm() * 1e3;
+      worst = std::max(worst, error);
+      if (!report.joints[j].hinge) continue;
+      ++hinges;
+      worst_hinge = std::max(worst_hinge, error);
+      BOOST_TEST_MESSAGE("seed " << seed << ": " << Body::jointName(j) << " a hinge, " << error
+                                 << " mm from the truth, placement sigma "
+                                 << report.joints[j].placementUncertaintyMm << " mm");
+      BOOST_TEST(report.joints[j].placementUncertaintyMm >= 20.0);
+    }
+    BOOST_TEST_MESSAGE("seed " << seed << ": " << hinges << " hinges, worst hinge " << worst_hinge
+                               << " mm, worst joint " << worst << " mm");
+    BOOST_TEST(hinges >= 1);  // the case this test is about
+    BOOST_TEST(worst < 30.0);
   }
 }
 
