@@ -9,13 +9,13 @@
 #include <kiip/io/calibration_report_json.hpp>
 #include <kiip/rotation/rotation.hpp>
 #include <kiip/solve/solver.hpp>
-#include <kiip/synth/shown_markers.hpp>
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
 #include "actor_run.hpp"
+#include "shown_take.hpp"
 
 namespace {
 
@@ -108,27 +108,14 @@ BOOST_AUTO_TEST_CASE(hinge_knees_are_found_from_their_uncertainty_along_the_axis
 // outweigh the placement: worst joint 21.4 mm (knee_l, seed 1) and 6.3 mm measured.
 BOOST_AUTO_TEST_CASE(a_false_hinge_on_the_harder_actor_stays_near_its_joint) {
   using Shown = kiip::synth::ShownTopology;
-  using ShownFrame = kiip::MarkerFrame<double, Shown::markerCapacity>;
+  using ShownFrame = kiip::test::ShownFrame;
   for (const std::uint64_t seed : {1U, 2U}) {
-    kiip::synth::ActorOptions o;
-    o.seed = seed;
+    kiip::synth::ActorOptions o = kiip::test::harderWithoutArtefact(seed, 20.0, 1.0);
     o.height = 1.55;
-    o.noiseMm = 1.0;
-    o.gymSeconds = 20.0;
-    o.performanceSeconds = 1.0;
-    o.realism = kiip::synth::Realism::harder();
-    o.realism.artefactMm = 0.0;
-    o.realism.artefactDeg = 0.0;
     const kiip::synth::Actor actor(o);
-    Frame full;
     ShownFrame base;
-    actor.frame(actor.basePoseFrame(), full);
-    kiip::synth::shownFrame(actor, full, base);
-    std::vector<ShownFrame> gym(actor.gymEnd() - actor.gymBegin());
-    for (std::size_t k = 0; k < gym.size(); ++k) {
-      actor.frame(actor.gymBegin() + k, full);
-      kiip::synth::shownFrame(actor, full, gym[k]);
-    }
+    std::vector<ShownFrame> gym;
+    kiip::test::shownBaseAndGym(actor, base, gym);
     const std::vector<kiip::CalibrationTrial<double, Shown::markerCapacity>> trials{
         {std::span<const ShownFrame>(gym), "gym"}};
     kiip::Calibration<double, Shown> calibration(kiip::synth::shownTopology(actor));

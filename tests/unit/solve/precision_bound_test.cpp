@@ -213,14 +213,7 @@ BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
   using Shown = kiip::synth::ShownTopology;
   using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
   for (const std::uint64_t seed : {1U, 2U}) {
-    kiip::synth::ActorOptions o;
-    o.seed = seed;
-    o.noiseMm = 1.0;
-    o.gymSeconds = 12.0;
-    o.performanceSeconds = 4.0;
-    o.realism = kiip::synth::Realism::harder();
-    o.realism.artefactMm = 0.0;
-    o.realism.artefactDeg = 0.0;
+    const kiip::synth::ActorOptions o = kiip::test::harderWithoutArtefact(seed, 12.0, 4.0);
     const kiip::synth::Actor actor(o);
     kiip::synth::ActorOptions clean = o;
     clean.noiseMm = 0.0;
