@@ -82,46 +82,66 @@ struct QualityOptions {
 
 namespace detail {
 
+/// The joints a hinge is placed from: the parent limb's proximal joint (`from`, in that limb's
+/// template coordinates) and the child limb's one distal joint (`to`), each when its centre is
+/// known without a hinge placement.
+struct HingeNeighbours {
+  bool hasFrom = false, hasTo = false;
+  Vec3d from = Vec3d::Zero(), to = Vec3d::Zero();
+
+  /// How far apart along `axis` the two neighbours' feet are (0 unless both are known): both
+  /// bones are perpendicular to a flexion axis, so a large distance says the axis is no
+  /// flexion axis and a placement from them is not to be trusted.
+  [[nodiscard]] double feetApart(const Vec3d& axis) const noexcept {
+    return hasFrom && hasTo ? std::abs(axis.dot(from - to)) : 0.0;
+  }
+};
+
+template <class Topology>
+HingeNeighbours hingeNeighbours(std::size_t j, const Calibration<double, Topology>& c,
+                                const std::array<bool, TopologyTraitsOf<Topology>::jointCapacity>& placed) noexcept {
+  const auto& T = c.topology;
+  const int proximal = T.proximalJoint[static_cast<std::size_t>(T.jointParent[j])];
+  const auto child = static_cast<std::size_t>(T.jointChild[j]);
+  const int distal = T.distalJointCount[child] == 1 ? T.firstDistalJoint[child] : -1;
+  HingeNeighbours n;
+  n.hasFrom = proximal >= 0 && placed[static_cast<std::size_t>(proximal)];
+  n.hasTo = distal >= 0 && placed[static_cast<std::size_t>(distal)];
+  if (n.hasFrom) n.from = c.jointInChild[static_cast<std::size_t>(proximal)];
+  if (n.hasTo) n.to = c.jointInParent[static_cast<std::size_t>(distal)];
+  return n;
+}
+
 /// Where a hinge centre goes along its axis (origin-relative). ProximalJoint: the foot of the
 /// parent limb's proximal joint centre on the axis (a bone's long axis is about
 /// perpendicular to its hinge: the femur's to the knee's flexion axis), of the child limb's
 /// distal joint when the proximal one is not known; NeighbourJoints: the point of the axis
 /// nearest the line through both when both are known, else as ProximalJoint;
 /// ClusterExtents, or no neighbour known: the middle of both limbs' markers projected on the
-/// axis. `feet_apart` gets how far apart along the axis the two neighbours' feet are when both
-/// are known (0 otherwise): both bones are perpendicular to a flexion axis, so a large
-/// distance says the axis is no flexion axis and the placement is not to be trusted.
+/// axis.
 template <class Topology>
 Vec3d hingeTarget(std::size_t j, const CentreEstimate& e, const Vec3d& origin,
-                  const Calibration<double, Topology>& c,
-                  const std::array<bool, TopologyTraitsOf<Topology>::jointCapacity>& placed,
-                  HingePlacement rule, double& feet_apart) noexcept {
+                  const Calibration<double, Topology>& c, const HingeNeighbours& n,
+                  HingePlacement rule) noexcept {
   const auto& T = c.topology;
   const Vec3d centre = e.centre() + origin;
   const Vec3d axis = e.axis();
-  double low = 1e300, high = -1e300;
-  for (const int limb : {T.jointParent[j], T.jointChild[j]}) {
-    const auto l = static_cast<std::size_t>(limb);
-    for (int i = 0; i < T.limbMarkers[l]; ++i) {
-      const double t =
-          axis.dot(c.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)] - centre);
-      low = std::min(low, t);
-      high = std::max(high, t);
+  if (rule == HingePlacement::ClusterExtents || !(n.hasFrom || n.hasTo)) {
+    double low = 1e300, high = -1e300;
+    for (const int limb : {T.jointParent[j], T.jointChild[j]}) {
+      const auto l = static_cast<std::size_t>(limb);
+      for (int i = 0; i < T.limbMarkers[l]; ++i) {
+        const double t =
+            axis.dot(c.markerTemplate[static_cast<std::size_t>(T.markerOffset[l] + i)] - centre);
+        low = std::min(low, t);
+        high = std::max(high, t);
+      }
     }
+    return centre + 0.5 * (low + high) * axis - origin;
   }
-  const Vec3d extents = centre + 0.5 * (low + high) * axis;
-  const int proximal = T.proximalJoint[static_cast<std::size_t>(T.jointParent[j])];
-  const auto child = static_cast<std::size_t>(T.jointChild[j]);
-  const int distal = T.distalJointCount[child] == 1 ? T.firstDistalJoint[child] : -1;
-  const bool has_from = proximal >= 0 && placed[static_cast<std::size_t>(proximal)];
-  const bool has_to = distal >= 0 && placed[static_cast<std::size_t>(distal)];
-  const Vec3d from = has_from ? c.jointInChild[static_cast<std::size_t>(proximal)] : Vec3d::Zero();
-  const Vec3d to = has_to ? c.jointInParent[static_cast<std::size_t>(distal)] : Vec3d::Zero();
-  feet_apart = has_from && has_to ? std::abs(axis.dot(from - to)) : 0.0;
-  if (rule == HingePlacement::ClusterExtents || !(has_from || has_to)) return extents - origin;
-  if (has_from && has_to && rule == HingePlacement::NeighbourJoints)
-    return nearestOnAxis(centre, axis, from, to) - origin;
-  return centre + axis * axis.dot((has_from ? from : to) - centre) - origin;
+  if (n.hasFrom && n.hasTo && rule == HingePlacement::NeighbourJoints)
+    return nearestOnAxis(centre, axis, n.from, n.to) - origin;
+  return centre + axis * axis.dot((n.hasFrom ? n.from : n.to) - centre) - origin;
 }
 
 }  // namespace detail
@@ -385,19 +405,19 @@ Status calibrateTrials(const MarkerFrame<S, M>& base_pose,
     // are combined by their variances: the data's weight is sp² / (sp² + sd²), sd its
     // uncertainty along the axis, sp the placement's: QualityOptions::hingePlacementMm, or
     // more when the two neighbours' feet on the axis are further apart than that.
-    double feet_apart = 0.0;
-    (void)detail::hingeTarget(j, solveCentre(blocked.total(), prior[j], true), prior[j], work,
-                              placed, quality.hingePlacement, feet_apart);
-    const double sp = std::max(quality.hingePlacementMm, feet_apart * 1e3);
+    // (estimate[j] is still the unconstrained solve: the same eigen-directions, so the same
+    // axis, as the hinge solve of the same system.)
+    const detail::HingeNeighbours neighbours = detail::hingeNeighbours(j, work, placed);
+    const double sp =
+        std::max(quality.hingePlacementMm, neighbours.feetApart(estimate[j].axis()) * 1e3);
     r.placementUncertaintyMm = sp;
     const double sp2 = sp * sp;
     const double data_weight = sp2 / (sp2 + r.axisUncertaintyMm * r.axisUncertaintyMm);
     auto solve_hinge = [&](const JointSystem& s) {
       const Vec3d free_centre = solveCentre(s, prior[j], false).centre();
       CentreEstimate e = solveCentre(s, prior[j], true);
-      double unused = 0.0;
       const Vec3d anatomical =
-          detail::hingeTarget(j, e, prior[j], work, placed, quality.hingePlacement, unused);
+          detail::hingeTarget(j, e, prior[j], work, neighbours, quality.hingePlacement);
       placeAlongAxis(e, anatomical + data_weight * (free_centre - anatomical));
       return e;
     };
