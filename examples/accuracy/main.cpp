@@ -716,19 +716,17 @@ bool calibrateOn(const kiip::synth::Actor& actor, kiip::Calibration<double, Show
   const std::span<const Frame> gym(captured.data() + actor.gymBegin(),
                                    actor.gymEnd() - actor.gymBegin());
   kiip::CalibrationReport<Shown> report;
-  if (calibrateWithTrials) {
-    // The route of `kiip calibrate GYM`: calibrateTrials with the gym as its one trial.
-    const std::array<kiip::CalibrationTrial<double, Shown::markerCapacity>, 1> trials{{{gym, "gym"}}};
-    if (const kiip::Status s = kiip::calibrateTrials<Rotation>(
-            captured[base], std::span<const kiip::CalibrationTrial<double, Shown::markerCapacity>>(trials),
-            calibration, report);
-        !s) {
-      failure = std::string(s.reason());
-      return false;
-    }
-    return true;
-  }
-  if (const kiip::Status s = kiip::calibrate<Rotation>(captured[base], gym, calibration, report); !s) {
+  // --calibrate-trials: the route of `kiip calibrate GYM`, calibrateTrials with the gym as
+  // its one trial; otherwise that of `kiip solve --gym`.
+  const std::array<kiip::CalibrationTrial<double, Shown::markerCapacity>, 1> trials{{{gym, "gym"}}};
+  const kiip::Status s =
+      calibrateWithTrials
+          ? kiip::calibrateTrials<Rotation>(
+                captured[base],
+                std::span<const kiip::CalibrationTrial<double, Shown::markerCapacity>>(trials),
+                calibration, report)
+          : kiip::calibrate<Rotation>(captured[base], gym, calibration, report);
+  if (!s) {
     failure = std::string(s.reason());
     return false;
   }
