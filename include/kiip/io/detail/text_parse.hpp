@@ -461,15 +461,20 @@ KIIP_DETAIL_HOT_INLINE const char* scanPlainDecimal(const char* p, const char* c
   std::uint64_t m = 0;
   int digits = 0, fraction = 0;
   bool any = false;
-  // The integer part, one digit at a time (leading zeros are not significant).
+  // One digit into m; false past 19 significant digits (leading zeros are not significant).
+  auto take_digit = [&](unsigned d) {
+    any = true;
+    if (m != 0 || d != 0) {
+      if (++digits > 19) return false;
+    }
+    m = m * 10 + d;
+    return true;
+  };
+  // The integer part, one digit at a time.
   for (; p != end; ++p) {
     const unsigned d = static_cast<unsigned>(static_cast<unsigned char>(*p)) - '0';
     if (d > 9) break;
-    any = true;
-    if (m != 0 || d != 0) {
-      if (++digits > 19) return nullptr;
-    }
-    m = m * 10 + d;
+    if (!take_digit(d)) return nullptr;
   }
   if (p != end && *p == '.') {
     ++p;
@@ -489,11 +494,7 @@ KIIP_DETAIL_HOT_INLINE const char* scanPlainDecimal(const char* p, const char* c
       }
       const unsigned d = static_cast<unsigned>(static_cast<unsigned char>(*p)) - '0';
       if (d > 9) break;
-      any = true;
-      if (m != 0 || d != 0) {
-        if (++digits > 19) return nullptr;
-      }
-      m = m * 10 + d;
+      if (!take_digit(d)) return nullptr;
       ++fraction;
     }
   }
