@@ -215,6 +215,16 @@ void BM_SolveRefined(benchmark::State& state) {
   solveFrames(state, solver, s.performance);
 }
 
+// Joints combined by their estimates' 3 x 3 information matrices (SolveOptions::
+// covarianceWeights) instead of scalar weights: its cost is the difference from BM_Solve.
+template <class S, class Rotation>
+void BM_SolveCovarianceWeighted(benchmark::State& state) {
+  const auto& s = scene<S>();
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(
+      s.calibration, kiip::SolveOptions{.covarianceWeights = true});
+  solveFrames(state, solver, s.performance);
+}
+
 // Occlusion prediction on (1 s), through solve(frame, pose, history). `Occluded`: the left
 // forearm and hand hidden for 0.5 s of every 1 s, so that half of the frames hold both and
 // place the wrist from them; otherwise every limb is seen and the cost is the history's update.
@@ -310,6 +320,12 @@ BENCHMARK(BM_Solve<double, kiip::TriangleRotation, false>)
     ->Name("solve/full_body/double/triangle/no_label_check");
 BENCHMARK(BM_Solve<float, kiip::TriangleRotation, false>)
     ->Name("solve/full_body/float/triangle/no_label_check");
+BENCHMARK(BM_SolveCovarianceWeighted<double, kiip::SvdRotation>)
+    ->Name("solve/full_body/double/svd/covariance_weighted");
+BENCHMARK(BM_SolveCovarianceWeighted<float, kiip::SvdRotation>)
+    ->Name("solve/full_body/float/svd/covariance_weighted");
+BENCHMARK(BM_SolveCovarianceWeighted<double, kiip::TriangleRotation>)
+    ->Name("solve/full_body/double/triangle/covariance_weighted");
 BENCHMARK(BM_SolveRefined<double, kiip::SvdRotation>)->Name("solve/full_body/double/svd/refined")
     ->Arg(1)->Arg(3);
 BENCHMARK(BM_SolveRefined<float, kiip::SvdRotation>)->Name("solve/full_body/float/svd/refined")

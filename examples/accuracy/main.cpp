@@ -742,7 +742,7 @@ bool calibrateOn(const kiip::synth::Actor& actor, kiip::Calibration<double, Show
 /// joint centres' error, not the solver's gates.
 template <class Rotation>
 HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& calibration_actor,
-                    bool causal, bool refine) {
+                    bool causal, bool refine, bool covariance) {
   using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
   HarderRun run;
   const Shown topology = kiip::synth::shownTopology(actor);
@@ -756,6 +756,7 @@ HarderRun runHarder(const kiip::synth::Actor& actor, const kiip::synth::Actor& c
   }
   kiip::SolveOptions solve_options;
   solve_options.refineSkeleton = refine;
+  solve_options.covarianceWeights = covariance;
   const kiip::ActorSolver<double, Shown, Rotation> solver(calibration, solve_options);
   kiip::filter::CausalFilter<double, Shown> filter({}, {}, topology);
   kiip::ActorPose<double, Shown> pose;
@@ -851,6 +852,7 @@ struct HarderCase {
   bool dropoutAndOcclusions = false;
   /// Not a solve: the information limit of the same actors (runInformationLimit).
   bool informationLimit = false;
+  bool covariance = false;  ///< SolveOptions::covarianceWeights (kiip solve --covariance-weights)
 };
 
 constexpr std::array<double, 3> harder_heights{1.55, 1.75, 1.95};
@@ -877,7 +879,8 @@ HarderAggregate harderSweep(const HarderCase& c, int seeds) {
       const HarderRun run =
           c.informationLimit
               ? runInformationLimit(twin, o.noiseMm)
-              : runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal, c.refine);
+              : runHarder<Rotation>(actor, c.perfectCalibration ? twin : actor, c.causal, c.refine,
+                                    c.covariance);
       ++a.runs;
       if (!run.ok) {
         ++a.failed;
@@ -968,6 +971,16 @@ void printHarderTables(int seeds, std::string_view only_rows) {
       {"harder without the artefact, refined (--refine)", without_artefact, true, false, true},
       {.name = "harder without the artefact: information limit of one frame",
        .realism = without_artefact, .informationLimit = true},
+      {.name = "generous, covariance-weighted", .realism = Realism{}, .covariance = true},
+      {.name = "harder, covariance-weighted", .realism = harder, .covariance = true},
+      {.name = "harder, covariance-weighted", .realism = harder, .perfectCalibration = true, .covariance = true},
+      {.name = "harder without the artefact, covariance-weighted", .realism = without_artefact, .covariance = true},
+      {.name = "harder without the artefact, covariance-weighted", .realism = without_artefact,
+       .perfectCalibration = true, .covariance = true},
+      {.name = "harder + 10 % dropout + 6 x 0.3 s occlusions, covariance-weighted", .realism = harder,
+       .dropoutAndOcclusions = true, .covariance = true},
+      {.name = "generous + 10 % dropout + 6 x 0.3 s occlusions, covariance-weighted",
+       .realism = Realism{}, .dropoutAndOcclusions = true, .covariance = true},
   };
   std::vector<std::pair<std::string, HarderAggregate>> details;
   for (const HarderCase& c : cases) {

@@ -50,7 +50,7 @@ const char* const liveHelp =
     "                 [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
     "                 [--ws [HOST:]PORT] [--vmc HOST[:PORT]] [--loop] [--speed X]\n"
     "                 [--duration SECONDS] [--up y|z] [--osc-units m|mm]\n"
-    "                 [--filter none|causal] [--refine]\n"
+    "                 [--filter none|causal] [--refine] [--covariance-weights]\n"
     "\n"
     "Takes labelled markers live, runs the pipeline (base pose, gym capture, calibration,\n"
     "solve, optional retargeting) and serves the results while it runs: Foxglove WebSocket\n"
@@ -87,6 +87,8 @@ const char* const liveHelp =
     "                           before it is retargeted and served (docs/accuracy.md)\n"
     "  --refine                 the joint-constrained refinement of every frame (as kiip\n"
     "                           solve --refine)\n"
+    "  --covariance-weights     each joint from its limbs' 3x3 error models (as kiip solve\n"
+    "                           --covariance-weights)\n"
     "  --web-dir DIR            where the page and three.js are (default: the build's copy)\n"
     "  --stall-seconds S        drop a client whose writes stall this long (default 2)\n"
     "  --realtime               run the solve and publish threads SCHED_FIFO (if permitted)\n"
@@ -239,7 +241,8 @@ int runLive(int argc, char** argv) {
                               {"vmc"},       {"loop", false}, {"speed"},         {"duration"},
                               {"up"},        {"osc-in"},    {"osc-units"},       {"web-dir"},
                               {"stall-seconds"}, {"wait-clients"}, {"realtime", false},
-                              {"filter"},    {"refine", false}};
+                              {"filter"},    {"refine", false},
+                              {"covariance-weights", false}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   const Option& osc_in = option(options, "osc-in");
   if (positional.size() > 1) throw UsageError("one TAKE file only, found '" + positional[1] + "'");
@@ -382,6 +385,7 @@ int runLive(int argc, char** argv) {
   SolveLoop solve(shared, *queue, target ? &*target : nullptr, retarget_options, gym_capacity);
   solve.useCausalFilter(causal_filter);
   solve.useRefinement(option(options, "refine").given);
+  solve.useCovarianceWeights(option(options, "covariance-weights").given);
   if (causal_filter)
     std::printf("filter: causal, %.*s\n", static_cast<int>(filter::causalFilterDescription.size()),
                 filter::causalFilterDescription.data());

@@ -65,6 +65,8 @@ class SolveLoop {
   void useCausalFilter(bool on) noexcept { filter_on_ = on; }
   /// --refine: the solver's joint-constrained refinement. Set-up only.
   void useRefinement(bool on) noexcept { solve_options_.refineSkeleton = on; }
+  /// --covariance-weights: joints from their limbs' 3 x 3 error models. Set-up only.
+  void useCovarianceWeights(bool on) noexcept { solve_options_.covarianceWeights = on; }
   [[nodiscard]] const SolveOptions& solveOptions() const noexcept { return solve_options_; }
 
   void planGym(GymPlan plan) {

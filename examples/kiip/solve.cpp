@@ -49,10 +49,11 @@ const char* const solveHelp =
     "                  [--base-pose SECONDS] [--joints OUT.csv] [--bvh OUT.bvh]\n"
     "                  [--save-calibration FILE] [--rotation svd|triangle] [--up y|z]\n"
     "                  [--character CHAR.bvh [--roles FILE] [--no-foot-planting]]\n"
-    "                  [--filter none|causal] [--refine] [--predict-occluded SECONDS]\n"
+    "                  [--filter none|causal] [--refine] [--covariance-weights]\n"
+    "                  [--predict-occluded SECONDS]\n"
     "       kiip solve TAKE... --markerset FILE --load-calibration FILE --out-dir DIR\n"
     "                  [--rotation svd|triangle] [--up y|z] [--filter none|causal] [--refine]\n"
-    "                  [--predict-occluded SECONDS]\n"
+    "                  [--covariance-weights] [--predict-occluded SECONDS]\n"
     "\n"
     "Calibrates the actor from a gym range of the take, or loads a saved calibration, then\n"
     "solves every frame. Prints the calibration report and a summary: frames solved, joint\n"
@@ -93,6 +94,10 @@ const char* const solveHelp =
     "                           refined together, each joint tying its two limbs (18-28 %\n"
     "                           lower joint error on the synthetic actor, about 4x the solve's\n"
     "                           cost; docs/accuracy.md#joint-constrained-refinement-issue-12)\n"
+    "  --covariance-weights     each joint from its two limbs' estimates weighted by their\n"
+    "                           full 3x3 error models, not one number each (7-19 % lower\n"
+    "                           joint error on the synthetic actors, about 1.3x the solve's\n"
+    "                           cost; docs/accuracy.md#covariance-weighted-joints)\n"
     "  --predict-occluded SECONDS  a limb with no usable markers is held at its last\n"
     "                           measured pose relative to its parent limb, for at most\n"
     "                           SECONDS; the joints placed from it are written to --joints\n"
@@ -346,18 +351,33 @@ struct CharacterTarget {
   bool footPlanting = true;
 };
 
+/// The parsed command line of `kiip solve`.
+struct SolveArgs {
+  std::string input;
+  std::optional<io::UpAxis> up;
+  GymRange range;
+  double basePoseSeconds = -1.0;
+  std::string rotation = "svd";
+  bool causalFilter = false;  ///< --filter causal
+  /// --refine, --covariance-weights, --predict-occluded (0: off); the rest the defaults.
+  SolveOptions solveOptions;
+  Option gym, load, save, joints, bvh, character, roles, noPlanting;
+};
+
 template <class Rotation, class Topology>
-void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool causal,
-              bool refine, double predict_seconds, const Option& joints, const Option& bvh,
+void solveAll(const Setup<Topology>& s, const SolveArgs& a,
               const std::optional<CharacterTarget>& target, Report& out,
               const ProgressTarget& where) {
+  const std::string& rotation_name = a.rotation;
+  const bool causal = a.causalFilter;
+  const SolveOptions& solve_options = a.solveOptions;
+  const double predict_seconds = solve_options.predictOccludedSeconds;
+  const Option& joints = a.joints;
+  const Option& bvh = a.bvh;
   const io::MarkerTrajectories& t = s.in.trajectories;
   const std::size_t frames = t.frameCount();
   const auto& topology = s.calibration.topology;
   const std::size_t J = topology.jointCount;
-  SolveOptions solve_options;
-  solve_options.refineSkeleton = refine;
-  solve_options.predictOccludedSeconds = predict_seconds;
   const ActorSolver<double, Topology, Rotation> solver(s.calibration, solve_options);
   OcclusionHistory<double, Topology> history;
   ActorPose<double, Topology> pose;
@@ -490,7 +510,9 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
     out.say("  calibration time: %.3f ms\n", s.calibrationMs);
   out.say("  solve time: %.3f us per frame%s\n",
               frames > 0 ? solve_seconds * 1e6 / static_cast<double>(frames) : 0.0,
-              refine ? " (joint-constrained refinement on)" : "");
+              solve_options.refineSkeleton      ? " (joint-constrained refinement on)"
+              : solve_options.covarianceWeights ? " (covariance-weighted joints)"
+                                                : "");
   if (causal)
     out.say("  filter: causal, %.*s; %.3f us per frame\n",
             static_cast<int>(filter::causalFilterDescription.size()),
@@ -509,19 +531,6 @@ void solveAll(const Setup<Topology>& s, const std::string& rotation_name, bool c
   else if (bvh.value)
     out.say("wrote %s (BVH, y-up, %s)\n", bvh.value->c_str(), t.units.c_str());
 }
-
-/// The parsed command line of `kiip solve`.
-struct SolveArgs {
-  std::string input;
-  std::optional<io::UpAxis> up;
-  GymRange range;
-  double basePoseSeconds = -1.0;
-  std::string rotation = "svd";
-  bool causalFilter = false;  ///< --filter causal
-  bool refine = false;        ///< --refine
-  double predictSeconds = 0.0;  ///< --predict-occluded (0: off)
-  Option gym, load, save, joints, bvh, character, roles, noPlanting;
-};
 
 /// The run after the command line: failures are failed runs (exit 1).
 template <class Topology>
@@ -636,9 +645,9 @@ int solveTake(const SolveArgs& a, const io::MarkerSet<Topology>& given, Report& 
 
   out.flush();
   if (a.rotation == "svd")
-    solveAll<SvdRotation>(s, a.rotation, a.causalFilter, a.refine, a.predictSeconds, a.joints, a.bvh, target, out, where);
+    solveAll<SvdRotation>(s, a, target, out, where);
   else
-    solveAll<TriangleRotation>(s, a.rotation, a.causalFilter, a.refine, a.predictSeconds, a.joints, a.bvh, target, out, where);
+    solveAll<TriangleRotation>(s, a, target, out, where);
   return 0;
 }
 
@@ -704,7 +713,8 @@ int runSolve(int argc, char** argv) {
                               {"joints"},    {"bvh"},  {"save-calibration"}, {"rotation"},
                               {"up"},        {"character"}, {"roles"},
                               {"no-foot-planting", false}, {"out-dir"}, {"filter"},
-                              {"refine", false}, {"predict-occluded"}};
+                              {"refine", false}, {"covariance-weights", false},
+                              {"predict-occluded"}};
   const std::vector<std::string> positional = parseArguments(argc, argv, 2, options);
   if (positional.empty()) throw UsageError("no INPUT file given");
   const Option& out_dir = option(options, "out-dir");
@@ -734,10 +744,12 @@ int runSolve(int argc, char** argv) {
   }
   a.up = upOption(option(options, "up"));
   a.causalFilter = filterOption(option(options, "filter"));
-  a.refine = option(options, "refine").given;
+  a.solveOptions.refineSkeleton = option(options, "refine").given;
+  a.solveOptions.covarianceWeights = option(options, "covariance-weights").given;
   if (const Option& p = option(options, "predict-occluded"); p.value) {
-    a.predictSeconds = parseNumber("--predict-occluded", *p.value);
-    if (!(a.predictSeconds > 0.0) || !std::isfinite(a.predictSeconds))
+    double& seconds = a.solveOptions.predictOccludedSeconds;
+    seconds = parseNumber("--predict-occluded", *p.value);
+    if (!(seconds > 0.0) || !std::isfinite(seconds))
       throw UsageError("--predict-occluded: expected a positive number of seconds, found '" +
                        *p.value + "'");
   }

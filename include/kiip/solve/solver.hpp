@@ -39,6 +39,13 @@ struct SolveOptions {
   /// FullBody's synthetic actors: a waist from the upper torso, the lower torso occluded); a
   /// three-marker upper torso alone (about 29, 5 mm RMS at 1 mm marker noise) does not.
   double maxJointVarianceRatio = 16.0;
+  /// Combine a joint's estimates from its two limbs with their full 3 x 3 information
+  /// matrices (each limb's error model, estimateCovariance, turned into the world by its
+  /// fit) instead of one scalar weight each. A limb's estimate is poor across its lever arm
+  /// and good along it, and the two limbs' lever arms point differently, so the matrices
+  /// keep what each does well (docs/accuracy.md, "Covariance-weighted joints"). The gates
+  /// above still use the scalar weights.
+  bool covarianceWeights = false;
   /// Keep each bone at its calibrated length, walking from the root (docs/mathematics.md, step 5).
   bool keepBoneLengths = true;
   /// The per-frame marker consistency check (docs/accuracy.md, "Label errors"): a limb with
@@ -183,6 +190,9 @@ class ActorSolver {
                    Pose& pose) const noexcept;
   /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
   S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
+  /// The same estimate's information matrix (the inverse of its error covariance, in
+  /// weightFor's units), in the limb's template coordinates.
+  Mat3<S> informationFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
 
   /// `position` of joint `joint` moved along the line from its limb's proximal joint to
   /// the calibrated bone length, when that joint is calculated (keepBoneLengths).
@@ -212,6 +222,9 @@ class ActorSolver {
   std::array<S, limbCount> markerVariance_{};
   std::array<S, jointCount> parentWeight_{};  ///< estimate weights with every marker visible
   std::array<S, jointCount> childWeight_{};
+  /// Their information matrices (SolveOptions::covarianceWeights), template coordinates.
+  std::array<Mat3<S>, jointCount> parentInformation_{};
+  std::array<Mat3<S>, jointCount> childInformation_{};
   /// estimateWeight's least-squares model against the rotation method's own error, with
   /// every marker visible (1 for SvdRotation, less for TriangleRotation).
   std::array<S, jointCount> parentFactor_{};

@@ -61,20 +61,28 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     // its fit; a least-squares method never gains by that. The frame path's model of a
     // partial cluster (estimateWeight) is scaled by how far that model is off for this
     // method (1 for least squares, less for TriangleRotation).
-    auto calibrate_weight = [&](std::size_t limb, const Vec3<S>& c, S& full, S& factor,
-                                int& left_out) {
+    auto calibrate_weight = [&](std::size_t limb, const Vec3<S>& c, S& full, Mat3<S>& information,
+                                S& factor, int& left_out) {
       Points all = all_visible(limb);
-      const double fitted = fittedEstimateVariance<Rotation>(all, c);
+      Mat3<double> fitted_covariance, best_covariance;
+      const bool fitted_ok = fittedEstimateCovariance<Rotation>(all, c, fitted_covariance);
+      const double fitted = fitted_ok ? fitted_covariance.trace() : std::numeric_limits<double>::infinity();
       double best = fitted;
+      best_covariance = fitted_covariance;
       left_out = -1;
       if (all.size >= 4) {
         for (int m = 0; m < all.size; ++m) {
           all.visible[static_cast<std::size_t>(m)] = false;
-          const double candidate = fittedEstimateVariance<Rotation>(all, c);
+          Mat3<double> candidate_covariance;
+          const double candidate =
+              fittedEstimateCovariance<Rotation>(all, c, candidate_covariance)
+                  ? candidate_covariance.trace()
+                  : std::numeric_limits<double>::infinity();
           all.visible[static_cast<std::size_t>(m)] = true;
           // A clear gain only: rounding must not make a least-squares method drop a marker.
           if (candidate < 0.98 * best) {
             best = candidate;
+            best_covariance = candidate_covariance;
             left_out = m;
           }
         }
@@ -85,11 +93,18 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
       full = usable ? static_cast<S>(1.0 / best) : modelled_weight;
       factor = usable ? static_cast<S>(1.0 / (fitted * static_cast<double>(modelled_weight)))
                       : S(1);
+      // Without a usable fitted model, estimateCovariance's (the fallback of `full` too).
+      std::array<S, static_cast<std::size_t>(Points::capacity)> unit;
+      unit.fill(S(1));
+      Mat3<S> modelled;
+      information = usable ? Mat3<S>(best_covariance.inverse().template cast<S>())
+                    : estimateCovariance(all, unit, c, modelled) ? Mat3<S>(modelled.inverse())
+                                                                 : Mat3<S>::Zero();
     };
-    calibrate_weight(parent, calibration_.jointInParent[j], parentWeight_[j], parentFactor_[j],
-                     parentLeftOut_[j]);
-    calibrate_weight(child, calibration_.jointInChild[j], childWeight_[j], childFactor_[j],
-                     childLeftOut_[j]);
+    calibrate_weight(parent, calibration_.jointInParent[j], parentWeight_[j], parentInformation_[j],
+                     parentFactor_[j], parentLeftOut_[j]);
+    calibrate_weight(child, calibration_.jointInChild[j], childWeight_[j], childInformation_[j],
+                     childFactor_[j], childLeftOut_[j]);
   }
 }
 
@@ -130,6 +145,23 @@ S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t joint, std::size_t l
   return estimateWeight(points, parent ? calibration_.jointInParent[joint]
                                        : calibration_.jointInChild[joint]) *
          (parent ? parentFactor_[joint] : childFactor_[joint]);
+}
+
+template <class S, class Topology, class Rotation>
+Mat3<S> ActorSolver<S, Topology, Rotation>::informationFor(std::size_t joint, std::size_t limb,
+                                                           const Points& points) const noexcept {
+  const Traits& topology = calibration_.topology;
+  const bool parent = topology.jointParent[joint] == static_cast<int>(limb);
+  if (points.size == topology.limbMarkers[limb] && points.visibleCount() == points.size)
+    return parent ? parentInformation_[joint] : childInformation_[joint];
+  std::array<S, static_cast<std::size_t>(Points::capacity)> unit;
+  unit.fill(S(1));
+  Mat3<S> covariance;
+  if (!estimateCovariance(points, unit,
+                          parent ? calibration_.jointInParent[joint] : calibration_.jointInChild[joint],
+                          covariance))
+    return Mat3<S>::Zero();
+  return covariance.inverse() * (parent ? parentFactor_[joint] : childFactor_[joint]);
 }
 
 template <class S, class Topology, class Rotation>
@@ -463,11 +495,21 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     if (!calibration_.jointCalibrated[j]) continue;  // never guessed: NotCalculated
     Vec3<S> sum = Vec3<S>::Zero();
     S total = S(0);
+    // covarianceWeights: each estimate's information matrix in its limb's template axes, and
+    // the rotation of the fit it came from.
+    std::array<Mat3<S>, 2> information, rotation;
+    std::array<Vec3<S>, 2> estimates_of;
     int estimates = 0;
     for (const std::size_t side : {p, l}) {
       const Vec3<S>& c = joint_in_limb(j, side);
       Vec3<S> estimate;
       S weight;
+      auto add_information = [&](const Mat3<S>& local, const RigidFit<S>& fit) {
+        const auto e = static_cast<std::size_t>(estimates);
+        information[e] = local;
+        rotation[e] = fit.rotation;
+        estimates_of[e] = estimate;
+      };
       const int left_out = side == p ? parentLeftOut_[j] : childLeftOut_[j];
       RigidFit<S> subset_fit;
       if (usable[side] && left_out >= 0 && points[side].visibleCount() == points[side].size &&
@@ -478,16 +520,22 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
           }()) {
         estimate = from_fit(subset_fit, j, side);
         weight = side == p ? parentWeight_[j] : childWeight_[j];
+        if (options_.covarianceWeights)
+          add_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
       } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
         weight = weightFor(j, side, points[side]);
+        if (options_.covarianceWeights) add_information(informationFor(j, side, points[side]), fits[side]);
       } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
                         rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
-        weight = S(1) / estimateVariance(rescue_points, rescue_variance, c);
+        Mat3<S> covariance;
+        if (!estimateCovariance(rescue_points, rescue_variance, c, covariance)) continue;
+        weight = S(1) / covariance.trace();
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
         if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) continue;
         estimate = from_fit(rescue_fit, j, side);
+        if (options_.covarianceWeights) add_information(covariance.inverse(), rescue_fit);
       } else {
         continue;
       }
@@ -507,7 +555,13 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     // What is left may still be far less certain than the joint is with every marker seen
     // (a waist from three markers of the upper torso alone, the lower torso occluded).
     if (total * S(options_.maxJointVarianceRatio) < parentWeight_[j] + childWeight_[j]) continue;
-    const Vec3<S> position = sum / total;
+    Vec3<S> position = sum / total;
+    if (options_.covarianceWeights && estimates == 2) {
+      Vec3<S> combined;
+      if (combineByInformation(information[0], rotation[0], estimates_of[0], information[1],
+                               rotation[1], estimates_of[1], combined))
+        position = combined;
+    }
     joint.position = options_.keepBoneLengths ? atBoneLength(j, position, pose) : position;
     joint.quality = Quality::Calculated;
     joint_variance[j] = S(1) / total;

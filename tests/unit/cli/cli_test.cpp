@@ -454,6 +454,33 @@ BOOST_AUTO_TEST_CASE(the_refinement_lowers_the_error_and_leaves_the_same_cells_e
   }
 }
 
+BOOST_AUTO_TEST_CASE(covariance_weights_lower_the_error_and_leave_the_same_cells_empty) {
+  // --covariance-weights (SolveOptions::covarianceWeights): each joint from its two limbs'
+  // estimates weighted by their 3 x 3 error models; the gates, hence the cells calculated, are
+  // the scalar solve's.
+  for (const std::string file : {"noisy.trc", "occluded_noisy.trc"}) {
+    BOOST_TEST_CONTEXT(file) {
+      synth("noisy.trc", "--noise 1 --seed 2");
+      synth("occluded_noisy.trc", "--occlusions 3 --dropout 0.2 --seed 8 --noise 1");
+      const std::string stem = stemOf(file);
+      const Run raw = solve(file, "_scalar", "--gym 0:8");
+      const Run weighted = solve(file, "_weighted", "--gym 0:8 --covariance-weights");
+      BOOST_TEST_REQUIRE(raw.code == 0, raw.err);
+      BOOST_TEST_REQUIRE(weighted.code == 0, weighted.err);
+      BOOST_TEST(!contains(raw.out, "covariance-weighted"));
+      BOOST_TEST(contains(weighted.out, "us per frame (covariance-weighted joints)\n"));
+      const Csv truth = readCsv(at(stem + ".truth.csv"));
+      const Comparison r = compare(readCsv(at(stem + "_scalar.csv")), truth);
+      const Comparison w = compare(readCsv(at(stem + "_weighted.csv")), truth);
+      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): mean " << r.mean() << " mm, max " << r.max
+                              << "; --covariance-weights mean " << w.mean() << " mm, max " << w.max);
+      BOOST_TEST(w.empty == r.empty);
+      BOOST_TEST(w.compared == r.compared);
+      BOOST_TEST(w.mean() < 0.97 * r.mean());
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(occlusion_prediction_fills_empty_cells_and_names_them) {
   // --predict-occluded (SolveOptions::predictOccludedSeconds): the joints CSV gains a last
   // column, "predicted", naming the joints of the row that are predictions; their cells are

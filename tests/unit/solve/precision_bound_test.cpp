@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The information limit of a per-frame solve (analysis/precision_bound.hpp): the Cramér–Rao
 // bound equals the closed form of two limbs at a ball joint and the Fisher information of the
-// forward model differentiated numerically; a limb its markers leave free is refused; and on the
-// harder actor the solver neither beats the bound (it is a bound) nor sits far above it.
+// forward model differentiated numerically; a limb its markers leave free is refused; the
+// solver's per-limb error model (solve/estimate_weight.hpp) is that closed form, and its
+// covariance-weighted combination the two-limb bound's estimator; and on the harder actor the
+// solver neither beats the bound (it is a bound) nor sits far above it.
 #include <boost/test/unit_test.hpp>
 
 #include "shown_take.hpp"
@@ -10,6 +12,7 @@
 #include <kiip/analysis/precision_bound.hpp>
 #include <kiip/calibration/calibrate.hpp>
 #include <kiip/rotation/rotation.hpp>
+#include <kiip/solve/estimate_weight.hpp>
 #include <kiip/solve/solver.hpp>
 #include <kiip/synth/actor.hpp>
 #include <kiip/synth/shown_markers.hpp>
@@ -103,6 +106,60 @@ BOOST_AUTO_TEST_CASE(two_limbs_at_a_ball_joint_combine_their_information) {
                                .inverse();
     BOOST_TEST((bound[0] - expected).norm() <= 1e-9 * expected.norm(),
                "trial " << trial << ": bound\n" << bound[0] << "\nclosed form\n" << expected);
+  }
+}
+
+// estimateCovariance is the closed form above (in units of the marker variance), its trace
+// estimateVariance; for a least-squares fit (SvdRotation) the propagated covariance of the fit
+// itself agrees; and combineByInformation, working in the first limb's axes, gives the world
+// frame's (W_a + W_b)⁻¹ (W_a x_a + W_b x_b) with W = R W_local Rᵀ, and refuses no information.
+BOOST_AUTO_TEST_CASE(the_estimate_covariance_and_its_combination_are_the_closed_forms) {
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec3d joint = jitter(random, 0.3);
+    std::array<Mat3d, 2> local, rotation;
+    std::array<Vec3d, 2> estimate;
+    for (int side = 0; side < 2; ++side) {
+      kiip::LimbPoints<double, 4> points;
+      std::vector<Vec3d> cluster;
+      points.size = 4;
+      for (int i = 0; i < 4; ++i) {
+        cluster.push_back(Vec3d(0.0, side == 0 ? 0.2 : -0.2, 0.0) + jitter(random, 0.05));
+        points.reference[static_cast<std::size_t>(i)] = cluster.back();
+        points.visible[static_cast<std::size_t>(i)] = true;
+      }
+      std::array<double, 4> unit;
+      unit.fill(1.0);
+      Mat3d covariance;
+      BOOST_TEST_REQUIRE(kiip::estimateCovariance(points, unit, joint, covariance));
+      const Mat3d expected = pointCovariance(cluster, joint, 1.0);
+      BOOST_TEST((covariance - expected).norm() <= 1e-9 * expected.norm());
+      BOOST_TEST(kiip::estimateVariance(points, unit, joint) ==
+                 expected.trace(), boost::test_tools::tolerance(1e-9));
+      Mat3d fitted;
+      BOOST_TEST_REQUIRE(kiip::fittedEstimateCovariance<kiip::SvdRotation>(points, joint, fitted));
+      BOOST_TEST((fitted - expected).norm() <= 1e-4 * expected.norm(),
+                 "fitted\n" << fitted << "\nmodel\n" << expected);
+      local[static_cast<std::size_t>(side)] = covariance.inverse();
+      rotation[static_cast<std::size_t>(side)] =
+          rotationOf(Vec3d(angle(random), angle(random), angle(random)) / std::sqrt(3.0));
+      estimate[static_cast<std::size_t>(side)] = jitter(random, 1.0);
+    }
+    const Mat3d world_a = rotation[0] * local[0] * rotation[0].transpose();
+    const Mat3d world_b = rotation[1] * local[1] * rotation[1].transpose();
+    const Vec3d expected =
+        (world_a + world_b).inverse() * (world_a * estimate[0] + world_b * estimate[1]);
+    Vec3d combined;
+    BOOST_TEST_REQUIRE(kiip::combineByInformation(local[0], rotation[0], estimate[0], local[1],
+                                                  rotation[1], estimate[1], combined));
+    BOOST_TEST((combined - expected).norm() <= 1e-9 * (1.0 + expected.norm()),
+               "trial " << trial << ": " << combined.transpose() << " vs " << expected.transpose());
+    Vec3d untouched = Vec3d::Constant(7.0);
+    BOOST_TEST(!kiip::combineByInformation(Mat3d::Zero().eval(), rotation[0], estimate[0],
+                                           Mat3d::Zero().eval(), rotation[1], estimate[1],
+                                           untouched));
+    BOOST_TEST(untouched == Vec3d::Constant(7.0));
   }
 }
 
@@ -207,8 +264,9 @@ BOOST_AUTO_TEST_CASE(the_expected_distance_of_a_gaussian) {
 // only), with the true templates and joint centres (calibrated on the noise-free twin; the
 // typical residuals, which size the solver's gates and weights, from the noisy take), against
 // the bound of the same frames. Neither solve beats the bound (it is one); the plain solve's
-// two independent estimates per joint sit well above it (measured 2.0-2.4x) and the
-// joint-constrained refinement, which is the bound's model, close to it (1.05-1.12x).
+// two independent estimates per joint sit well above it (measured 2.0-2.4x); weighting them
+// by their 3 x 3 information (SolveOptions::covarianceWeights) closes part of that gap; the
+// joint-constrained refinement, which is the bound's model, comes close to it (1.05-1.12x).
 BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
   using Shown = kiip::synth::ShownTopology;
   using Frame = kiip::MarkerFrame<double, Shown::markerCapacity>;
@@ -225,11 +283,13 @@ BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
     refined_options.refineSkeleton = true;
     const kiip::ActorSolver<double, Shown, kiip::SvdRotation> plain(calibration);
     const kiip::ActorSolver<double, Shown, kiip::SvdRotation> refined(calibration, refined_options);
-    kiip::ActorPose<double, Shown> plain_pose, refined_pose;
+    const kiip::ActorSolver<double, Shown, kiip::SvdRotation> weighted(
+        calibration, kiip::SolveOptions{.covarianceWeights = true});
+    kiip::ActorPose<double, Shown> plain_pose, refined_pose, weighted_pose;
     kiip::MarkerFrame<double, 62> full;
     Frame frame, exact;
     std::array<Mat3d, 16> bound;
-    double plain_mm = 0.0, refined_mm = 0.0, limit_mm = 0.0;
+    double plain_mm = 0.0, refined_mm = 0.0, weighted_mm = 0.0, limit_mm = 0.0;
     long n = 0;
     for (std::size_t k = actor.performanceBegin(); k < actor.frameCount(); k += 2) {
       actor.frame(k, full);
@@ -239,11 +299,14 @@ BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
       const auto truth = actor.truth<double>(k);
       (void)plain.solve(frame, plain_pose);
       (void)refined.solve(frame, refined_pose);
+      (void)weighted.solve(frame, weighted_pose);
       BOOST_TEST_REQUIRE(
           kiip::analysis::jointCovarianceBound<Shown>(topology, exact, truth.joints, 1e-3, bound));
       for (std::size_t j = 0; j < 16; ++j) {
         BOOST_TEST_REQUIRE((plain_pose.joints[j].quality == kiip::Quality::Calculated &&
-                            refined_pose.joints[j].quality == kiip::Quality::Calculated));
+                            refined_pose.joints[j].quality == kiip::Quality::Calculated &&
+                            weighted_pose.joints[j].quality == kiip::Quality::Calculated));
+        weighted_mm += (weighted_pose.joints[j].position - truth.joints[j]).norm() * 1e3;
         plain_mm += (plain_pose.joints[j].position - truth.joints[j]).norm() * 1e3;
         refined_mm += (refined_pose.joints[j].position - truth.joints[j]).norm() * 1e3;
         limit_mm += kiip::analysis::expectedDistance(bound[j]) * 1e3;
@@ -253,10 +316,14 @@ BOOST_AUTO_TEST_CASE(the_refinement_reaches_the_bound_on_the_harder_actor) {
     BOOST_TEST_REQUIRE(n > 3000);
     plain_mm /= static_cast<double>(n);
     refined_mm /= static_cast<double>(n);
+    weighted_mm /= static_cast<double>(n);
     limit_mm /= static_cast<double>(n);
     BOOST_TEST_MESSAGE("harder actor without artefact, true templates, seed "
-                       << seed << ": plain " << plain_mm << " mm, refined " << refined_mm
+                       << seed << ": plain " << plain_mm << " mm, covariance-weighted "
+                       << weighted_mm << " mm, refined " << refined_mm
                        << " mm, information limit " << limit_mm << " mm");
+    BOOST_TEST(weighted_mm >= refined_mm);
+    BOOST_TEST(weighted_mm <= 0.85 * plain_mm);
     BOOST_TEST(plain_mm >= limit_mm);
     BOOST_TEST(refined_mm >= 0.97 * limit_mm);  // the sample mean of 9,600 joint-frames
     BOOST_TEST(refined_mm <= 1.2 * limit_mm);

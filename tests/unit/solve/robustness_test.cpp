@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "actor_run.hpp"
 #include "allocation_counter.hpp"
@@ -222,6 +223,12 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_full_body, S, Scala
   Fixture<S> f;
   const kiip::ActorSolver<S, FullBody, SvdRotation> svd(f.calibration);
   const kiip::ActorSolver<S, FullBody, kiip::TriangleRotation> triangle(f.calibration);
+  // Covariance-weighted joints: the full-cluster, partial-cluster and rescue-fit information
+  // matrices all on the frame path (a bad marker, a moved one, a hidden forearm and hand).
+  const kiip::SolveOptions weighting{.covarianceWeights = true};
+  const kiip::ActorSolver<S, FullBody, SvdRotation> svd_weighted(f.calibration, weighting);
+  const kiip::ActorSolver<S, FullBody, kiip::TriangleRotation> triangle_weighted(f.calibration,
+                                                                                weighting);
   std::vector<kiip::MarkerFrame<S, 62>> frames;
   for (std::size_t k = 0; k < 50; ++k) frames.push_back(f.frame(k));
   frames[3].markers[7].quality = kiip::MarkerQuality::Bad;
@@ -248,9 +255,18 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_full_body, S, Scala
     (void)svd_predicting.solve(frame, pose, svd_history);
     predicted += pose.joints[static_cast<std::size_t>(Body::jointIndex("wrist_l"))].quality == Quality::Predicted;
     (void)triangle_predicting.solve(frame, pose, triangle_history);
+    (void)svd_weighted.solve(frame, pose);
+    (void)triangle_weighted.solve(frame, pose);
   }
   BOOST_TEST(allocations.count() == 0);
   BOOST_TEST(predicted == 20);
+  // Noise-free, both limbs' estimates coincide, and so does their weighted combination.
+  (void)svd_weighted.solve(frames[0], pose);
+  for (std::size_t j = 0; j < Body::jointCount; ++j) {
+    BOOST_TEST_REQUIRE(pose.joints[j].quality == Quality::Calculated);
+    BOOST_TEST((pose.joints[j].position.template cast<double>() - f.truth(0, j)).norm() <
+               (std::is_same_v<S, float> ? 1e-4 : 1e-9));
+  }
 }
 
 BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_arm_jig, S, Scalars) {
