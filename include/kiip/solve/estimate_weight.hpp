@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// How much to trust one limb's estimate of a joint centre: the inverse of its expected
-// squared error under independent isotropic point noise, from the points fitted, their
-// variances, and how far the joint lies from their cluster (the lever arm that turns
-// rotation error into position).
+// How much to trust one limb's estimate of a joint centre: its error covariance (and the
+// inverse of its trace, the scalar weight) under independent isotropic point noise, from the
+// points fitted, their variances, and how far the joint lies from their cluster (the lever arm
+// that turns rotation error into position); and two limbs' estimates combined by it.
 #pragma once
 
 #include <array>
@@ -94,11 +94,10 @@ bool combineByInformation(const Mat3<S>& information_0, const Mat3<S>& rotation_
   const Vec3<S> rhs(s00 * gap.x() + s01 * gap.y() + s02 * gap.z(),
                     s01 * gap.x() + s11 * gap.y() + s12 * gap.z(),
                     s02 * gap.x() + s12 * gap.y() + s22 * gap.z());
-  const S a00 = information_0(0, 0) + s00, a01 = S(0.5) * (information_0(0, 1) + information_0(1, 0)) + s01,
-          a02 = S(0.5) * (information_0(0, 2) + information_0(2, 0)) + s02,
-          a11 = information_0(1, 1) + s11,
-          a12 = S(0.5) * (information_0(1, 2) + information_0(2, 1)) + s12,
-          a22 = information_0(2, 2) + s22;
+  const Mat3<S>& w = information_0;
+  const S a00 = w(0, 0) + s00, a01 = S(0.5) * (w(0, 1) + w(1, 0)) + s01,
+          a02 = S(0.5) * (w(0, 2) + w(2, 0)) + s02, a11 = w(1, 1) + s11,
+          a12 = S(0.5) * (w(1, 2) + w(2, 1)) + s12, a22 = w(2, 2) + s22;
   // Cofactors of the symmetric sum.
   const S c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
   const S c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;

@@ -64,20 +64,21 @@ ActorSolver<S, Topology, Rotation>::ActorSolver(const Calibration<S, Topology>& 
     auto calibrate_weight = [&](std::size_t limb, const Vec3<S>& c, S& full, Mat3<S>& information,
                                 S& factor, int& left_out) {
       Points all = all_visible(limb);
-      Mat3<double> fitted_covariance, best_covariance;
-      const bool fitted_ok = fittedEstimateCovariance<Rotation>(all, c, fitted_covariance);
-      const double fitted = fitted_ok ? fitted_covariance.trace() : std::numeric_limits<double>::infinity();
+      auto fitted_variance = [&](Mat3<double>& covariance) {
+        return fittedEstimateCovariance<Rotation>(all, c, covariance)
+                   ? covariance.trace()
+                   : std::numeric_limits<double>::infinity();
+      };
+      Mat3<double> fitted_covariance;
+      const double fitted = fitted_variance(fitted_covariance);
       double best = fitted;
-      best_covariance = fitted_covariance;
+      Mat3<double> best_covariance = fitted_covariance;
       left_out = -1;
       if (all.size >= 4) {
         for (int m = 0; m < all.size; ++m) {
           all.visible[static_cast<std::size_t>(m)] = false;
           Mat3<double> candidate_covariance;
-          const double candidate =
-              fittedEstimateCovariance<Rotation>(all, c, candidate_covariance)
-                  ? candidate_covariance.trace()
-                  : std::numeric_limits<double>::infinity();
+          const double candidate = fitted_variance(candidate_covariance);
           all.visible[static_cast<std::size_t>(m)] = true;
           // A clear gain only: rounding must not make a least-squares method drop a marker.
           if (candidate < 0.98 * best) {
@@ -504,7 +505,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       const Vec3<S>& c = joint_in_limb(j, side);
       Vec3<S> estimate;
       S weight;
-      auto add_information = [&](const Mat3<S>& local, const RigidFit<S>& fit) {
+      auto keep_information = [&](const Mat3<S>& local, const RigidFit<S>& fit) {
         const auto e = static_cast<std::size_t>(estimates);
         information[e] = local;
         rotation[e] = fit.rotation;
@@ -521,11 +522,12 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         estimate = from_fit(subset_fit, j, side);
         weight = side == p ? parentWeight_[j] : childWeight_[j];
         if (options_.covarianceWeights)
-          add_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
+          keep_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
       } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
         weight = weightFor(j, side, points[side]);
-        if (options_.covarianceWeights) add_information(informationFor(j, side, points[side]), fits[side]);
+        if (options_.covarianceWeights)
+          keep_information(informationFor(j, side, points[side]), fits[side]);
       } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
                         rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
@@ -535,7 +537,7 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
         if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) continue;
         estimate = from_fit(rescue_fit, j, side);
-        if (options_.covarianceWeights) add_information(covariance.inverse(), rescue_fit);
+        if (options_.covarianceWeights) keep_information(covariance.inverse(), rescue_fit);
       } else {
         continue;
       }
