@@ -87,9 +87,10 @@ Calibrated<Topology> calibrateFrom(const Frame& base,
 /// Solves every frame; joint `j`'s position per frame (NaN where not Calculated).
 template <class Topology>
 std::vector<std::vector<Vec3d>> solveJoints(const Calibration<double, Topology>& calibration,
-                                            const Take<Topology>& take) {
+                                            const Take<Topology>& take,
+                                            const SolveOptions& options = {}) {
   using T = TopologyTraits<Topology>;
-  const ActorSolver<double, Topology, SvdRotation> solver(calibration);
+  const ActorSolver<double, Topology, SvdRotation> solver(calibration, options);
   ActorPose<double, Topology> pose;
   std::vector<std::vector<Vec3d>> out(T::jointCount);
   for (const auto& frame : take.frames) {

@@ -196,6 +196,19 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
                        << knee_l << ", " << knee_r << " mm; ankles vs malleoli midpoints " << ankle_l
                        << ", " << ankle_r << " mm");
     if (!neighbours) continue;
+    // The same calibration, each joint from its two limbs by their 3 x 3 information.
+    const auto weighted = kiip::test::solveJoints(c.calibration, anat,
+                                                  kiip::SolveOptions{.covarianceWeights = true});
+    const double weighted_asymmetry =
+        hipAsymmetryMm(anat, weighted[0], weighted[3], {"LASI", "RASI", "LPSI", "RPSI"});
+    const double weighted_knee_l = meanDistanceMm(weighted[1], midpointTrack(anat, "LKNE", "LKNEM"));
+    const double weighted_knee_r = meanDistanceMm(weighted[4], midpointTrack(anat, "RKNE", "RKNEM"));
+    const double weighted_ankle_l = meanDistanceMm(weighted[2], midpointTrack(anat, "LANK", "LANKM"));
+    const double weighted_ankle_r = meanDistanceMm(weighted[5], midpointTrack(anat, "RANK", "RANKM"));
+    BOOST_TEST_MESSAGE("biobuddy (proximal joint, covariance-weighted joints): hip asymmetry "
+                       << weighted_asymmetry << " mm; knees " << weighted_knee_l << ", "
+                       << weighted_knee_r << " mm; ankles " << weighted_ankle_l << ", "
+                       << weighted_ankle_r << " mm");
     // Issue 11's targets: hips symmetric within 8 mm (measured 8.92: NOT met, bound 10 here),
     // knees within 15 mm (measured 14.55 and 10.49 with the along-axis fusion: met; 20.7 and
     // 10.5 with the placement alone), ankles within 20 (met).
