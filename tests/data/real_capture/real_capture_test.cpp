@@ -165,13 +165,17 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
     const auto c = kiip::test::calibrateFrom<BiobuddyLegs>(anat.frames[base], trials, quality);
     BOOST_TEST_REQUIRE(c.status.isOk(), c.status.reason());
     BOOST_TEST_MESSAGE(kiip::formatTrialsReport(c.report, trials));
-    const auto joints = kiip::test::solveJoints(c.calibration, anat);
-    const double asymmetry =
-        hipAsymmetryMm(anat, joints[0], joints[3], {"LASI", "RASI", "LPSI", "RPSI"});
-    const double knee_l = meanDistanceMm(joints[1], midpointTrack(anat, "LKNE", "LKNEM"));
-    const double knee_r = meanDistanceMm(joints[4], midpointTrack(anat, "RKNE", "RKNEM"));
-    const double ankle_l = meanDistanceMm(joints[2], midpointTrack(anat, "LANK", "LANKM"));
-    const double ankle_r = meanDistanceMm(joints[5], midpointTrack(anat, "RANK", "RANKM"));
+    // Hip asymmetry, knees and ankles (mm) of the anatomical trial solved with `options`.
+    auto figures = [&](const kiip::SolveOptions& options) {
+      const auto joints = kiip::test::solveJoints(c.calibration, anat, options);
+      return std::array{
+          hipAsymmetryMm(anat, joints[0], joints[3], {"LASI", "RASI", "LPSI", "RPSI"}),
+          meanDistanceMm(joints[1], midpointTrack(anat, "LKNE", "LKNEM")),
+          meanDistanceMm(joints[4], midpointTrack(anat, "RKNE", "RKNEM")),
+          meanDistanceMm(joints[2], midpointTrack(anat, "LANK", "LANKM")),
+          meanDistanceMm(joints[5], midpointTrack(anat, "RANK", "RANKM"))};
+    };
+    const auto [asymmetry, knee_l, knee_r, ankle_l, ankle_r] = figures({});
     const bool neighbours = variant == 0;
     for (const auto& [k, j, a, b] : {std::tuple{0, 1, "LKNE", "LKNEM"}, std::tuple{1, 4, "RKNE", "RKNEM"}}) {
       const auto jj = static_cast<std::size_t>(j);
@@ -197,18 +201,10 @@ BOOST_AUTO_TEST_CASE(biobuddy_lower_limbs_from_their_functional_trials) {
                        << ", " << ankle_r << " mm");
     if (!neighbours) continue;
     // The same calibration, each joint from its two limbs by their 3 x 3 information.
-    const auto weighted = kiip::test::solveJoints(c.calibration, anat,
-                                                  kiip::SolveOptions{.covarianceWeights = true});
-    const double weighted_asymmetry =
-        hipAsymmetryMm(anat, weighted[0], weighted[3], {"LASI", "RASI", "LPSI", "RPSI"});
-    const double weighted_knee_l = meanDistanceMm(weighted[1], midpointTrack(anat, "LKNE", "LKNEM"));
-    const double weighted_knee_r = meanDistanceMm(weighted[4], midpointTrack(anat, "RKNE", "RKNEM"));
-    const double weighted_ankle_l = meanDistanceMm(weighted[2], midpointTrack(anat, "LANK", "LANKM"));
-    const double weighted_ankle_r = meanDistanceMm(weighted[5], midpointTrack(anat, "RANK", "RANKM"));
+    const auto weighted = figures({.covarianceWeights = true});
     BOOST_TEST_MESSAGE("biobuddy (proximal joint, covariance-weighted joints): hip asymmetry "
-                       << weighted_asymmetry << " mm; knees " << weighted_knee_l << ", "
-                       << weighted_knee_r << " mm; ankles " << weighted_ankle_l << ", "
-                       << weighted_ankle_r << " mm");
+                       << weighted[0] << " mm; knees " << weighted[1] << ", " << weighted[2]
+                       << " mm; ankles " << weighted[3] << ", " << weighted[4] << " mm");
     // Issue 11's targets: hips symmetric within 8 mm (measured 8.92: NOT met, bound 10 here),
     // knees within 15 mm (measured 14.55 and 10.49 with the along-axis fusion: met; 20.7 and
     // 10.5 with the placement alone), ankles within 20 (met).

@@ -428,57 +428,48 @@ BOOST_AUTO_TEST_CASE(the_causal_filter_lowers_the_error_and_leaves_the_same_cell
   }
 }
 
-BOOST_AUTO_TEST_CASE(the_refinement_lowers_the_error_and_leaves_the_same_cells_empty) {
-  // --refine (SolveOptions::refineSkeleton) in the tool, on a noisy take and on one with
-  // dropout and occlusions: closer to the truth, the same joint-frames calculated.
+namespace {
+
+/// `kiip solve` with `option` beside the plain solve, on a noisy take and on one with dropout
+/// and occlusions: its summary names it, the same joint-frames are calculated, and the mean
+/// joint error is below `factor` times the plain solve's.
+void checkLowersTheErrorWithTheSameCells(const std::string& option, const std::string& named,
+                                         double factor) {
   for (const std::string file : {"noisy.trc", "occluded_noisy.trc"}) {
-    BOOST_TEST_CONTEXT(file) {
+    BOOST_TEST_CONTEXT(file << ", " << option) {
       synth("noisy.trc", "--noise 1 --seed 2");
       synth("occluded_noisy.trc", "--occlusions 3 --dropout 0.2 --seed 8 --noise 1");
       const std::string stem = stemOf(file);
-      const Run raw = solve(file, "_unrefined", "--gym 0:8");
-      const Run refined = solve(file, "_refined", "--gym 0:8 --refine");
+      const Run raw = solve(file, "_plain", "--gym 0:8");
+      const Run with = solve(file, "_with_option", "--gym 0:8 " + option);
       BOOST_TEST_REQUIRE(raw.code == 0, raw.err);
-      BOOST_TEST_REQUIRE(refined.code == 0, refined.err);
-      BOOST_TEST(!contains(raw.out, "refinement on"));
-      BOOST_TEST(contains(refined.out, "us per frame (joint-constrained refinement on)\n"));
+      BOOST_TEST_REQUIRE(with.code == 0, with.err);
+      BOOST_TEST(!contains(raw.out, named));
+      BOOST_TEST(contains(with.out, "us per frame (" + named + ")\n"));
       const Csv truth = readCsv(at(stem + ".truth.csv"));
-      const Comparison r = compare(readCsv(at(stem + "_unrefined.csv")), truth);
-      const Comparison f = compare(readCsv(at(stem + "_refined.csv")), truth);
-      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): mean " << r.mean() << " mm, max " << r.max
-                              << "; --refine mean " << f.mean() << " mm, max " << f.max);
-      BOOST_TEST(f.empty == r.empty);
-      BOOST_TEST(f.compared == r.compared);
-      BOOST_TEST(f.mean() < 0.9 * r.mean());
+      const Comparison r = compare(readCsv(at(stem + "_plain.csv")), truth);
+      const Comparison w = compare(readCsv(at(stem + "_with_option.csv")), truth);
+      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): mean " << r.mean() << " mm, max "
+                              << r.max << "; " << option << " mean " << w.mean() << " mm, max " << w.max);
+      BOOST_TEST(w.empty == r.empty);
+      BOOST_TEST(w.compared == r.compared);
+      BOOST_TEST(w.mean() < factor * r.mean());
     }
   }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_refinement_lowers_the_error_and_leaves_the_same_cells_empty) {
+  // --refine (SolveOptions::refineSkeleton): every frame's limb poses refined together.
+  checkLowersTheErrorWithTheSameCells("--refine", "joint-constrained refinement on", 0.9);
 }
 
 BOOST_AUTO_TEST_CASE(covariance_weights_lower_the_error_and_leave_the_same_cells_empty) {
   // --covariance-weights (SolveOptions::covarianceWeights): each joint from its two limbs'
   // estimates weighted by their 3 x 3 error models; the gates, hence the cells calculated, are
-  // the scalar solve's.
-  for (const std::string file : {"noisy.trc", "occluded_noisy.trc"}) {
-    BOOST_TEST_CONTEXT(file) {
-      synth("noisy.trc", "--noise 1 --seed 2");
-      synth("occluded_noisy.trc", "--occlusions 3 --dropout 0.2 --seed 8 --noise 1");
-      const std::string stem = stemOf(file);
-      const Run raw = solve(file, "_scalar", "--gym 0:8");
-      const Run weighted = solve(file, "_weighted", "--gym 0:8 --covariance-weights");
-      BOOST_TEST_REQUIRE(raw.code == 0, raw.err);
-      BOOST_TEST_REQUIRE(weighted.code == 0, weighted.err);
-      BOOST_TEST(!contains(raw.out, "covariance-weighted"));
-      BOOST_TEST(contains(weighted.out, "us per frame (covariance-weighted joints)\n"));
-      const Csv truth = readCsv(at(stem + ".truth.csv"));
-      const Comparison r = compare(readCsv(at(stem + "_scalar.csv")), truth);
-      const Comparison w = compare(readCsv(at(stem + "_weighted.csv")), truth);
-      BOOST_TEST_MESSAGE(file << " (8 s gym + 3 s walk at 120 Hz): mean " << r.mean() << " mm, max " << r.max
-                              << "; --covariance-weights mean " << w.mean() << " mm, max " << w.max);
-      BOOST_TEST(w.empty == r.empty);
-      BOOST_TEST(w.compared == r.compared);
-      BOOST_TEST(w.mean() < 0.97 * r.mean());
-    }
-  }
+  // the plain solve's.
+  checkLowersTheErrorWithTheSameCells("--covariance-weights", "covariance-weighted joints", 0.97);
 }
 
 BOOST_AUTO_TEST_CASE(occlusion_prediction_fills_empty_cells_and_names_them) {
