@@ -33,10 +33,12 @@ kiip::MarkerFrame<double, R::markerCapacity> widen(const kiip::MarkerFrame<doubl
   return out;
 }
 
-/// Calibrates and solves one actor with FullBody and with R loaded at run time; returns
-/// the largest joint difference (mm) and checks flags, report and allocation.
+/// Calibrates and solves one actor with FullBody and with R loaded at run time (both with
+/// `solve_options`); returns the largest joint difference (mm) and checks flags, report and
+/// allocation.
 template <class R, class Rotation>
-double largestDifferenceMm(std::uint64_t seed, double noise_mm, double dropout) {
+double largestDifferenceMm(std::uint64_t seed, double noise_mm, double dropout,
+                           const kiip::SolveOptions& solve_options = {}) {
   kiip::synth::ActorOptions options;
   options.seed = seed;
   options.gymSeconds = 10;
@@ -69,8 +71,8 @@ double largestDifferenceMm(std::uint64_t seed, double noise_mm, double dropout) 
   }
   BOOST_TEST(kiip::formatReport(runtime_report) == kiip::formatReport(fixed_report));
 
-  const kiip::ActorSolver<double, FullBody, Rotation> fixed_solver(fixed);
-  const kiip::ActorSolver<double, R, Rotation> runtime_solver(runtime);
+  const kiip::ActorSolver<double, FullBody, Rotation> fixed_solver(fixed, solve_options);
+  const kiip::ActorSolver<double, R, Rotation> runtime_solver(runtime, solve_options);
   kiip::ActorPose<double, FullBody> fixed_pose;
   kiip::ActorPose<double, R> runtime_pose;
   kiip::MarkerFrame<double, 62> frame;
@@ -114,6 +116,10 @@ BOOST_AUTO_TEST_CASE(full_body_at_run_time_with_its_own_sizes_agrees_to_rounding
     const double triangle = largestDifferenceMm<Tight, kiip::TriangleRotation>(seed, 1.0, 0.0);
     BOOST_TEST(triangle < 1e-9);
   }
+  // Covariance-weighted joints, with dropout and occlusions (partial clusters, rescue fits).
+  const kiip::SolveOptions weighted{.covarianceWeights = true};
+  BOOST_TEST((largestDifferenceMm<Tight, SvdRotation>(3, 0.5, 0.05, weighted) < 1e-9));
+  BOOST_TEST((largestDifferenceMm<Tight, kiip::TriangleRotation>(3, 1.0, 0.05, weighted) < 1e-9));
 }
 
 BOOST_AUTO_TEST_CASE(full_body_at_run_time_with_room_to_spare_agrees_to_rounding) {
