@@ -188,11 +188,11 @@ class ActorSolver {
   void checkLabels(const Frame& frame, std::array<Points, limbCount>& points,
                    std::array<RigidFit<S>, limbCount>& fits, std::array<bool, limbCount>& usable,
                    Pose& pose) const noexcept;
-  /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`.
-  S weightFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
-  /// The same estimate's information matrix (the inverse of its error covariance, in
-  /// weightFor's units), in the limb's template coordinates.
-  Mat3<S> informationFor(std::size_t joint, std::size_t limb, const Points& points) const noexcept;
+  /// The weight of limb `limb`'s estimate of joint `joint` from the markers in `points`;
+  /// with `information`, also the same error model's information matrix (the inverse of its
+  /// covariance, in the weight's units, the limb's template coordinates).
+  S weightFor(std::size_t joint, std::size_t limb, const Points& points,
+              Mat3<S>* information = nullptr) const noexcept;
 
   /// `position` of joint `joint` moved along the line from its limb's proximal joint to
   /// the calibrated bone length, when that joint is calculated (keepBoneLengths).

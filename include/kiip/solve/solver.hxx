@@ -138,31 +138,28 @@ bool ActorSolver<S, Topology, Rotation>::acceptFit(std::size_t limb, Points& poi
 
 template <class S, class Topology, class Rotation>
 S ActorSolver<S, Topology, Rotation>::weightFor(std::size_t joint, std::size_t limb,
-                                                const Points& points) const noexcept {
+                                                const Points& points,
+                                                Mat3<S>* information) const noexcept {
   const Traits& topology = calibration_.topology;
   const bool parent = topology.jointParent[joint] == static_cast<int>(limb);
-  if (points.size == topology.limbMarkers[limb] && points.visibleCount() == points.size)
+  if (points.size == topology.limbMarkers[limb] && points.visibleCount() == points.size) {
+    if (information != nullptr)
+      *information = parent ? parentInformation_[joint] : childInformation_[joint];
     return parent ? parentWeight_[joint] : childWeight_[joint];
-  return estimateWeight(points, parent ? calibration_.jointInParent[joint]
-                                       : calibration_.jointInChild[joint]) *
-         (parent ? parentFactor_[joint] : childFactor_[joint]);
-}
-
-template <class S, class Topology, class Rotation>
-Mat3<S> ActorSolver<S, Topology, Rotation>::informationFor(std::size_t joint, std::size_t limb,
-                                                           const Points& points) const noexcept {
-  const Traits& topology = calibration_.topology;
-  const bool parent = topology.jointParent[joint] == static_cast<int>(limb);
-  if (points.size == topology.limbMarkers[limb] && points.visibleCount() == points.size)
-    return parent ? parentInformation_[joint] : childInformation_[joint];
+  }
+  // A partial cluster: estimateCovariance's model, scaled to the rotation method.
   std::array<S, static_cast<std::size_t>(Points::capacity)> unit;
   unit.fill(S(1));
   Mat3<S> covariance;
+  const S factor = parent ? parentFactor_[joint] : childFactor_[joint];
   if (!estimateCovariance(points, unit,
                           parent ? calibration_.jointInParent[joint] : calibration_.jointInChild[joint],
-                          covariance))
-    return Mat3<S>::Zero();
-  return covariance.inverse() * (parent ? parentFactor_[joint] : childFactor_[joint]);
+                          covariance)) {
+    if (information != nullptr) information->setZero();
+    return S(0);
+  }
+  if (information != nullptr) *information = covariance.inverse() * factor;
+  return (S(1) / covariance.trace()) * factor;
 }
 
 template <class S, class Topology, class Rotation>
@@ -525,9 +522,9 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
           keep_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
       } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
-        weight = weightFor(j, side, points[side]);
-        if (options_.covarianceWeights)
-          keep_information(informationFor(j, side, points[side]), fits[side]);
+        Mat3<S> local;
+        weight = weightFor(j, side, points[side], options_.covarianceWeights ? &local : nullptr);
+        if (options_.covarianceWeights) keep_information(local, fits[side]);
       } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
                         rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
