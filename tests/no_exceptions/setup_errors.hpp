@@ -377,6 +377,13 @@ inline std::vector<StatusCase> statusCases() {
          o.maxJointVarianceRatio = 0.0;
          return pipeline()->setSolveOptions(o);
        }},
+      {"setSolveOptions: a negative constrained-variance ratio",
+       "SolveOptions: maxConstrainedVarianceRatio",
+       [] {
+         SolveOptions o;
+         o.maxConstrainedVarianceRatio = -1.0;
+         return pipeline()->setSolveOptions(o);
+       }},
       {"setSolveOptions: after calibration started", "setSolveOptions: set the options before",
        [] { return calibrating()->setSolveOptions(SolveOptions{}); }},
       {"setCalibrationOptions: no median samples", "CalibrationOptions: medianSamples",

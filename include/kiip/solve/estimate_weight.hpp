@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 
@@ -109,6 +110,52 @@ bool combineByInformation(const Mat3<S>& information_0, const Mat3<S>& rotation_
                   (c02 * rhs.x() + c12 * rhs.y() + c22 * rhs.z()) * inv);
   combined = estimate_0 + rotation_0 * y;
   return true;
+}
+
+/// A joint estimate `estimate` (information `information`, world axes, units of 1/σ²) moved
+/// onto the spheres that a limb with too few markers to fit still puts it on: the joint lies
+/// |c − r_i| from each visible marker i (template position r_i, observed o_i; c the joint in
+/// the limb's template), each distance as uncertain as one marker (σ²). Gauss-Newton from
+/// the estimate on (a − x)ᵀ W (a − x) + Σ_i (|a − o_i| − |c − r_i|)²: a leaf limb with two
+/// markers fixes the joint on a circle and the other limb's estimate picks the point of it.
+/// `covariance` is the inverse of the summed information (units of σ²); `misfit` the
+/// minimised sum, in the positions' unit squared (divide by σ² for a chi-square). Never
+/// allocates; false without a visible marker, or when the information stays singular.
+template <class S, int N>
+bool constrainToMarkerDistances(const LimbPoints<S, N>& points, const Vec3<S>& joint,
+                                const Mat3<S>& information, const Vec3<S>& estimate,
+                                Vec3<S>& constrained, Mat3<S>& covariance, S& misfit) noexcept {
+  Vec3<S> a = estimate;
+  bool any = false;
+  // Quadratic convergence near the joint; the rounding floor of S ends it early.
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    Mat3<S> hessian = S(0.5) * (information + information.transpose());
+    Vec3<S> gradient = hessian * (a - estimate);
+    misfit = (a - estimate).dot(gradient);
+    for (int i = 0; i < points.size; ++i) {
+      const auto slot = static_cast<std::size_t>(i);
+      if (!points.visible[slot]) continue;
+      const Vec3<S> offset = a - points.observed[slot];
+      const S distance = offset.norm();
+      if (!(distance > S(0))) return false;
+      const Vec3<S> direction = offset / distance;
+      const S gap = distance - (joint - points.reference[slot]).norm();
+      hessian.noalias() += direction * direction.transpose();
+      gradient += gap * direction;
+      misfit += gap * gap;
+      any = true;
+    }
+    if (!any) return false;
+    bool invertible = false;
+    S determinant;
+    hessian.computeInverseAndDetWithCheck(covariance, determinant, invertible, S(0));
+    if (!invertible || !std::isfinite(determinant)) return false;
+    const Vec3<S> step = covariance * gradient;
+    a -= step;
+    if (step.norm() <= S(16) * std::numeric_limits<S>::epsilon() * (S(1) + a.norm())) break;
+  }
+  constrained = a;
+  return std::isfinite(a.sum());
 }
 
 /// 1 / estimateVariance with every point's variance 1 (units of 1/σ²): the weight of a

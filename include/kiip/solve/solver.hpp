@@ -46,6 +46,17 @@ struct SolveOptions {
   /// keep what each does well (docs/accuracy.md, "Covariance-weighted joints"). The gates
   /// above still use the scalar weights.
   bool covarianceWeights = false;
+  /// A joint with one limb's estimate and the other limb left with markers too few to fit,
+  /// even with its other joints (a hand or a foot with one or two of its three): the estimate
+  /// moved onto the spheres those markers put the joint on, at its calibrated distance from
+  /// each, by the estimate's own information matrix (constrainToMarkerDistances). Used while
+  /// the constrained estimate's expected variance is at most this many times the joint's
+  /// with every marker seen, and its misfit within outlierFactor of the marker noise; an
+  /// estimate held back by maxRescueVarianceRatio may be used so too. At 8, on the harder
+  /// actor with dropout and occlusions, the least-covered joint goes from 88.0 to 96.5 % of
+  /// frames calculated and the generous actor's worst joint-frame stays under 8 mm (16
+  /// covered more, at 9.7 mm; docs/accuracy.md, "A limb with too few markers"). 0: off.
+  double maxConstrainedVarianceRatio = 8.0;
   /// Keep each bone at its calibrated length, walking from the root (docs/mathematics.md, step 5).
   bool keepBoneLengths = true;
   /// The per-frame marker consistency check (docs/accuracy.md, "Label errors"): a limb with
@@ -113,6 +124,9 @@ struct SolveOptions {
       return {StatusCode::InvalidInput, "SolveOptions: maxRescueVarianceRatio must be positive"};
     if (!(maxJointVarianceRatio > 0.0))
       return {StatusCode::InvalidInput, "SolveOptions: maxJointVarianceRatio must be positive"};
+    if (!(maxConstrainedVarianceRatio >= 0.0))
+      return {StatusCode::InvalidInput,
+              "SolveOptions: maxConstrainedVarianceRatio must be >= 0 (0: off)"};
     if (!(labelResidualFactor > 0.0) || !std::isfinite(labelResidualFactor))
       return {StatusCode::InvalidInput,
               "SolveOptions: labelResidualFactor must be positive and finite"};

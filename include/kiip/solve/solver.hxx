@@ -497,16 +497,23 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     // the rotation of the fit it came from.
     std::array<Mat3<S>, 2> information, rotation;
     std::array<Vec3<S>, 2> estimates_of;
+    // Which limb gave each estimate, and whether `information` holds its matrix yet (the
+    // full cluster's is computed only when something needs it).
+    std::array<std::size_t, 2> estimated_by{};
+    std::array<bool, 2> information_known{};
+    bool held_back = false;
     int estimates = 0;
     for (const std::size_t side : {p, l}) {
       const Vec3<S>& c = joint_in_limb(j, side);
       Vec3<S> estimate;
       S weight;
-      auto keep_information = [&](const Mat3<S>& local, const RigidFit<S>& fit) {
+      auto keep_information = [&](const Mat3<S>& local, const RigidFit<S>& fit, bool known = true) {
         const auto e = static_cast<std::size_t>(estimates);
         information[e] = local;
         rotation[e] = fit.rotation;
         estimates_of[e] = estimate;
+        estimated_by[e] = side;
+        information_known[e] = known;
       };
       const int left_out = side == p ? parentLeftOut_[j] : childLeftOut_[j];
       RigidFit<S> subset_fit;
@@ -518,13 +525,12 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
           }()) {
         estimate = from_fit(subset_fit, j, side);
         weight = side == p ? parentWeight_[j] : childWeight_[j];
-        if (options_.covarianceWeights)
-          keep_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
+        keep_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
       } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
         Mat3<S> local;
         weight = weightFor(j, side, points[side], options_.covarianceWeights ? &local : nullptr);
-        if (options_.covarianceWeights) keep_information(local, fits[side]);
+        keep_information(local, fits[side], options_.covarianceWeights);
       } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
                         rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
@@ -532,9 +538,13 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         if (!estimateCovariance(rescue_points, rescue_variance, c, covariance)) continue;
         weight = S(1) / covariance.trace();
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
-        if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) continue;
         estimate = from_fit(rescue_fit, j, side);
-        if (options_.covarianceWeights) keep_information(covariance.inverse(), rescue_fit);
+        keep_information(covariance.inverse(), rescue_fit);
+        if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) {
+          // Too uncertain alone; held back in case the other limb's markers can constrain it.
+          held_back = held_back || estimates == 0;
+          continue;
+        }
       } else {
         continue;
       }
@@ -542,6 +552,31 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
       sum += weight * estimate;
       total += weight;
       ++estimates;
+    }
+    // The other limb with too few markers to fit, even with its other joints (a hand or a
+    // foot with one or two of its three): each still puts the joint on a sphere, and the one
+    // estimate (or one held back as too uncertain alone) is moved onto them by its own
+    // information (docs/mathematics.md, "A limb with too few markers to fit").
+    const std::size_t other = estimated_by[0] == p ? l : p;
+    if ((estimates == 1 || (estimates == 0 && held_back)) &&
+        options_.maxConstrainedVarianceRatio > 0.0 &&
+        !usable[other] && limb_quality[other] == Quality::NotCalculated &&
+        points[other].visibleCount() >= 1) {
+      if (!information_known[0])
+        (void)weightFor(j, estimated_by[0], points[estimated_by[0]], &information[0]);
+      const Mat3<S> world = rotation[0] * information[0] * rotation[0].transpose();
+      Vec3<S> constrained;
+      Mat3<S> covariance;
+      S misfit;
+      if (constrainToMarkerDistances(points[other], joint_in_limb(j, other), world,
+                                     estimates_of[0], constrained, covariance, misfit) &&
+          misfit <= S(options_.outlierFactor * options_.outlierFactor) * markerVariance_[other] &&
+          covariance.trace() * (parentWeight_[j] + childWeight_[j]) <=
+              S(options_.maxConstrainedVarianceRatio)) {
+        total = S(1) / covariance.trace();
+        sum = total * constrained;
+        estimates = 1;
+      }
     }
     JointState<S>& joint = pose.joints[j];
     if (estimates == 0) {

@@ -3,7 +3,8 @@
 // bound equals the closed form of two limbs at a ball joint and the Fisher information of the
 // forward model differentiated numerically; a limb its markers leave free is refused; the
 // solver's per-limb error model (solve/estimate_weight.hpp) is that closed form, and its
-// covariance-weighted combination the two-limb bound's estimator; and on the harder actor the
+// covariance-weighted combination the two-limb bound's estimator, and its move of an estimate
+// onto the spheres of a limb short of markers the constrained minimum; and on the harder actor the
 // solver neither beats the bound (it is a bound) nor sits far above it.
 #include <boost/test/unit_test.hpp>
 
@@ -159,6 +160,94 @@ BOOST_AUTO_TEST_CASE(the_estimate_covariance_and_its_combination_are_the_closed_
     BOOST_TEST(!kiip::combineByInformation(Mat3d::Zero().eval(), rotation[0], estimate[0],
                                            Mat3d::Zero().eval(), rotation[1], estimate[1],
                                            untouched));
+    BOOST_TEST(untouched == Vec3d::Constant(7.0));
+  }
+}
+
+// A limb with too few markers to fit (SolveOptions::maxConstrainedVarianceRatio): the other
+// limb's estimate moved onto the spheres the markers put the joint on. Two markers fix a circle;
+// with nearly no information of its own the estimate goes to the circle's nearest point (a
+// closed form), with some it stops where its pull and the spheres' balance, and three markers
+// bring it to the joint itself.
+BOOST_AUTO_TEST_CASE(a_limb_short_of_markers_moves_an_estimate_onto_their_spheres) {
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec3d joint = jitter(random, 0.1);
+    const Mat3d rotation =
+        rotationOf(Vec3d(angle(random), angle(random), angle(random)) / std::sqrt(3.0));
+    const Vec3d translation = jitter(random, 1.0);
+    kiip::LimbPoints<double, 3> points;
+    points.size = 3;
+    for (int i = 0; i < 3; ++i) {
+      const auto slot = static_cast<std::size_t>(i);
+      // Across the limb, 8 cm from the joint: the joint far from the markers' plane.
+      points.reference[slot] =
+          joint + Vec3d(0.08, 0.0, 0.0) + jitter(random, 0.05).cwiseProduct(Vec3d(0.2, 1.0, 1.0));
+      points.observed[slot] = rotation * points.reference[slot] + translation;
+      points.visible[slot] = i < 2;
+    }
+    const Vec3d truth = rotation * joint + translation;
+    const Vec3d estimate = truth + jitter(random, 0.01);
+    auto distance = [&](const Vec3d& a, int i) {
+      return (a - points.observed[static_cast<std::size_t>(i)]).norm() -
+             (joint - points.reference[static_cast<std::size_t>(i)]).norm();
+    };
+
+    // Nearly no information: the nearest point of the circle.
+    Vec3d constrained;
+    Mat3d covariance;
+    double misfit = 0.0;
+    BOOST_TEST_REQUIRE(kiip::constrainToMarkerDistances(points, joint, (1e-8 * Mat3d::Identity()).eval(),
+                                                        estimate, constrained, covariance, misfit));
+    const Vec3d o1 = points.observed[0], o2 = points.observed[1];
+    const double d1 = (joint - points.reference[0]).norm(), d2 = (joint - points.reference[1]).norm();
+    const Vec3d axis = (o2 - o1).normalized();
+    const double base = (o2 - o1).norm();
+    const double along = (base * base + d1 * d1 - d2 * d2) / (2.0 * base);
+    const Vec3d centre = o1 + along * axis;
+    const double radius = std::sqrt(d1 * d1 - along * along);
+    Vec3d radial = estimate - centre;
+    radial -= radial.dot(axis) * axis;
+    const Vec3d nearest = centre + radius * radial.normalized();
+    BOOST_TEST((constrained - nearest).norm() < 1e-8, "trial " << trial);
+    BOOST_TEST(std::abs(distance(constrained, 0)) < 1e-9);
+    BOOST_TEST(std::abs(distance(constrained, 1)) < 1e-9);
+
+    // Some information: the minimum, where the estimate's pull and the spheres' balance; the
+    // covariance is the inverse of the summed information there.
+    const Mat3d w = [&] {
+      const Mat3d m = Mat3d::Identity() + jitter(random, 0.5) * jitter(random, 0.5).transpose();
+      return Mat3d(m * m.transpose());
+    }();
+    BOOST_TEST_REQUIRE(
+        kiip::constrainToMarkerDistances(points, joint, w, estimate, constrained, covariance, misfit));
+    Vec3d gradient = w * (constrained - estimate);
+    Mat3d information = w;
+    double expected_misfit = (constrained - estimate).dot(w * (constrained - estimate));
+    for (int i = 0; i < 2; ++i) {
+      const Vec3d u = (constrained - points.observed[static_cast<std::size_t>(i)]).normalized();
+      gradient += distance(constrained, i) * u;
+      information += u * u.transpose();
+      expected_misfit += distance(constrained, i) * distance(constrained, i);
+    }
+    BOOST_TEST(gradient.norm() < 1e-12, "trial " << trial << ": gradient " << gradient.transpose());
+    BOOST_TEST((covariance - information.inverse()).norm() < 1e-6 * information.inverse().norm());
+    BOOST_TEST(misfit == expected_misfit, boost::test_tools::tolerance(1e-6));
+
+    // A third marker: the spheres meet at the joint (and its mirror, far from the estimate).
+    points.visible[2] = true;
+    BOOST_TEST_REQUIRE(kiip::constrainToMarkerDistances(points, joint, (1e-8 * Mat3d::Identity()).eval(),
+                                                        estimate, constrained, covariance, misfit));
+    // (To within the 1e-8 information's pull, from a start about 1 cm away.)
+    BOOST_TEST((constrained - truth).norm() < 1e-7,
+               "trial " << trial << ": " << (constrained - truth).norm() << " m");
+
+    // No marker: nothing to constrain by, and nothing written.
+    for (auto& visible : points.visible) visible = false;
+    Vec3d untouched = Vec3d::Constant(7.0);
+    BOOST_TEST(!kiip::constrainToMarkerDistances(points, joint, w, estimate, untouched, covariance,
+                                                 misfit));
     BOOST_TEST(untouched == Vec3d::Constant(7.0));
   }
 }

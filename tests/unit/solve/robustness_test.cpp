@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The per-frame solve on bad input: NaN and missing markers, a wrong marker count, flipped
-// limbs, jumped markers, two-marker limbs, and no allocation on the frame path.
+// limbs, jumped markers, two-marker limbs, a foot short of markers, and no allocation on the
+// frame path.
 #include <boost/test/unit_test.hpp>
 
 #include <kiip/rotation/rotation.hpp>
@@ -138,6 +139,50 @@ BOOST_AUTO_TEST_CASE(a_joint_from_a_poor_estimate_alone_is_not_calculated) {
   BOOST_TEST(pose.joints[waist].quality == Quality::Calculated);
 }
 
+BOOST_AUTO_TEST_CASE(a_foot_short_of_markers_still_places_its_ankle) {
+  // Two of the shin's four markers hidden and one of the foot's three: the shin's fit from its
+  // two markers and the knee is too uncertain alone (maxRescueVarianceRatio), the foot cannot
+  // be fitted, but its two markers put the ankle on a circle, and the shin's estimate picks
+  // its point (SolveOptions::maxConstrainedVarianceRatio) where that is certain enough.
+  // Noise-free: exact.
+  Fixture<double> f;
+  const kiip::ActorSolver<double, FullBody, SvdRotation> solver(f.calibration);
+  const kiip::ActorSolver<double, FullBody, SvdRotation> unconstrained(
+      f.calibration, {.maxConstrainedVarianceRatio = 0.0});
+  const auto shin = static_cast<std::size_t>(Body::limbIndex("lower_leg_l"));
+  const auto foot = static_cast<std::size_t>(Body::limbIndex("foot_l"));
+  const auto ankle = static_cast<std::size_t>(Body::jointIndex("ankle_l"));
+  kiip::ActorPose<double, FullBody> pose;
+  int constrained = 0, unconstrained_calculated = 0;
+  for (std::size_t k = 0; k < 60; ++k) {
+    auto frame = f.frame(k);
+    const auto hide = [&](std::size_t limb, int i) {
+      frame.markers[static_cast<std::size_t>(Body::markerOffset[limb] + i)].quality =
+          kiip::MarkerQuality::Bad;
+    };
+    hide(shin, static_cast<int>(k % 4));
+    hide(shin, static_cast<int>((k + 1) % 4));
+    hide(foot, static_cast<int>(k % 3));
+    BOOST_TEST(unconstrained.solve(frame, pose).isOk());
+    const bool without = pose.joints[ankle].quality == Quality::Calculated;
+    unconstrained_calculated += without ? 1 : 0;
+    BOOST_TEST(solver.solve(frame, pose).isOk());
+    BOOST_TEST(pose.limbs[foot].visibleMarkers == 2);
+    // The spheres only add information: what the shin's estimate placed alone stays placed.
+    BOOST_TEST((!without || pose.joints[ankle].quality == Quality::Calculated), "frame " << k);
+    if (pose.joints[ankle].quality != Quality::Calculated) continue;
+    ++constrained;
+    BOOST_TEST((pose.joints[ankle].position - f.truth(k, ankle)).norm() < 1e-6, "frame " << k);
+    // The foot then has a transform from its two markers and the ankle.
+    BOOST_TEST(pose.limbs[foot].quality == Quality::Calculated);
+  }
+  BOOST_TEST_MESSAGE("ankle calculated in " << constrained << " of 60 frames ("
+                                            << unconstrained_calculated << " without the spheres)");
+  // Measured 55 and 45: the rest stay too uncertain along the circle (the gate's ratio, 8).
+  BOOST_TEST(constrained >= 50);
+  BOOST_TEST(unconstrained_calculated < constrained);
+}
+
 BOOST_AUTO_TEST_CASE(a_hidden_limb_between_solved_neighbours_is_fitted_from_its_joints) {
   Fixture<double> f;
   const kiip::ActorSolver<double, FullBody, SvdRotation> solver(f.calibration);
@@ -233,6 +278,17 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(the_frame_path_never_allocates_full_body, S, Scala
   for (std::size_t k = 0; k < 50; ++k) frames.push_back(f.frame(k));
   frames[3].markers[7].quality = kiip::MarkerQuality::Bad;
   frames[4].markers[9].position.x() += S(0.1);
+  // A foot short of markers (maxConstrainedVarianceRatio): one of three hidden, then two,
+  // then two of the shin's four as well.
+  const auto foot_first = static_cast<std::size_t>(Body::markerOffset[static_cast<std::size_t>(Body::limbIndex("foot_r"))]);
+  const auto shin_first = static_cast<std::size_t>(Body::markerOffset[static_cast<std::size_t>(Body::limbIndex("lower_leg_r"))]);
+  frames[40].markers[foot_first].quality = kiip::MarkerQuality::Bad;
+  for (std::size_t k : {41, 42}) {
+    frames[k].markers[foot_first].quality = kiip::MarkerQuality::Bad;
+    frames[k].markers[foot_first + 2].quality = kiip::MarkerQuality::Bad;
+  }
+  frames[42].markers[shin_first].quality = kiip::MarkerQuality::Bad;
+  frames[42].markers[shin_first + 1].quality = kiip::MarkerQuality::Bad;
   // Occlusion prediction on, through the history overload: the left forearm and hand hidden
   // in frames 10-29, so that limbs are held and joints placed from them.
   const kiip::SolveOptions predicting{.predictOccludedSeconds = 1.0};
