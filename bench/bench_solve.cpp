@@ -255,6 +255,28 @@ void BM_SolvePredicting(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+// Both hands and both feet one marker short in every frame (a different one each frame):
+// their joints from the forearm or shank, constrained by the two markers left
+// (SolveOptions::maxConstrainedVarianceRatio) or, with Constrained false, the estimate alone.
+template <class S, class Rotation, bool Constrained>
+void BM_SolveShortLimbs(benchmark::State& state) {
+  const auto& s = scene<S>();
+  static const Frames<S> frames = [&] {
+    Frames<S> out = s.performance;
+    for (std::size_t k = 0; k < out.size(); ++k)
+      for (const char* limb : {"hand_l", "hand_r", "foot_l", "foot_r"}) {
+        const auto l = static_cast<std::size_t>(Body::limbIndex(limb));
+        const auto m = static_cast<std::size_t>(Body::markerOffset[l]) +
+                       k % static_cast<std::size_t>(Body::limbMarkers[l]);
+        out[k].markers[m].quality = kiip::MarkerQuality::Unknown;
+      }
+    return out;
+  }();
+  const kiip::ActorSolver<S, kiip::FullBody, Rotation> solver(
+      s.calibration, kiip::SolveOptions{.maxConstrainedVarianceRatio = Constrained ? 8.0 : 0.0});
+  solveFrames(state, solver, frames);
+}
+
 // Every frame spoiled by one label error (the four kinds in turn, 50 mm jumps): the check's
 // repairs at their most frequent, far above any real take's rate.
 template <class S, class Rotation>
@@ -338,6 +360,10 @@ BENCHMARK(BM_SolvePredicting<double, kiip::SvdRotation, true>)
     ->Name("solve/full_body/double/svd/predicting/forearm_and_hand_hidden_half_the_time");
 BENCHMARK(BM_SolvePredicting<double, kiip::TriangleRotation, false>)
     ->Name("solve/full_body/double/triangle/predicting");
+BENCHMARK(BM_SolveShortLimbs<double, kiip::SvdRotation, true>)
+    ->Name("solve/full_body/double/svd/hands_and_feet_one_marker_short");
+BENCHMARK(BM_SolveShortLimbs<double, kiip::SvdRotation, false>)
+    ->Name("solve/full_body/double/svd/hands_and_feet_one_marker_short/unconstrained");
 BENCHMARK(BM_SolveLabelErrors<double, kiip::SvdRotation>)
     ->Name("solve/full_body/double/svd/label_error_every_frame");
 BENCHMARK(BM_SolveLabelErrors<double, kiip::TriangleRotation>)

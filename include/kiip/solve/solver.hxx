@@ -502,18 +502,29 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     std::array<std::size_t, 2> estimated_by{};
     std::array<bool, 2> information_known{};
     bool held_back = false;
+    // A limb with markers but too few to fit (maxConstrainedVarianceRatio); only then, or
+    // with covarianceWeights, is each estimate's error model kept.
+    auto short_of_markers = [&](std::size_t limb) {
+      return !usable[limb] && limb_quality[limb] == Quality::NotCalculated &&
+             points[limb].visibleCount() >= 1;
+    };
+    const bool may_constrain = options_.maxConstrainedVarianceRatio > 0.0 &&
+                               (short_of_markers(p) || short_of_markers(l));
+    const bool keep_models = options_.covarianceWeights || may_constrain;
     int estimates = 0;
     for (const std::size_t side : {p, l}) {
       const Vec3<S>& c = joint_in_limb(j, side);
       Vec3<S> estimate;
       S weight;
-      auto keep_information = [&](const Mat3<S>& local, const RigidFit<S>& fit, bool known = true) {
+      // `local` null: not computed yet (the full cluster's, without covarianceWeights).
+      auto keep_information = [&](const Mat3<S>* local, const RigidFit<S>& fit) {
+        if (!keep_models) return;
         const auto e = static_cast<std::size_t>(estimates);
-        information[e] = local;
+        if (local != nullptr) information[e] = *local;
         rotation[e] = fit.rotation;
         estimates_of[e] = estimate;
         estimated_by[e] = side;
-        information_known[e] = known;
+        information_known[e] = local != nullptr;
       };
       const int left_out = side == p ? parentLeftOut_[j] : childLeftOut_[j];
       RigidFit<S> subset_fit;
@@ -525,12 +536,12 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
           }()) {
         estimate = from_fit(subset_fit, j, side);
         weight = side == p ? parentWeight_[j] : childWeight_[j];
-        keep_information(side == p ? parentInformation_[j] : childInformation_[j], subset_fit);
+        keep_information(side == p ? &parentInformation_[j] : &childInformation_[j], subset_fit);
       } else if (usable[side]) {
         estimate = from_fit(fits[side], j, side);
         Mat3<S> local;
         weight = weightFor(j, side, points[side], options_.covarianceWeights ? &local : nullptr);
-        keep_information(local, fits[side], options_.covarianceWeights);
+        keep_information(options_.covarianceWeights ? &local : nullptr, fits[side]);
       } else if (rescue(side, static_cast<int>(j), 2, rescue_points, rescue_fit,
                         rescue_variance)) {
         // Kept only when it is not much worse than this limb's estimate with every marker.
@@ -539,7 +550,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         weight = S(1) / covariance.trace();
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
         estimate = from_fit(rescue_fit, j, side);
-        keep_information(covariance.inverse(), rescue_fit);
+        const Mat3<S> information_of_rescue = covariance.inverse();
+        keep_information(&information_of_rescue, rescue_fit);
         if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) {
           // Too uncertain alone; held back in case the other limb's markers can constrain it.
           held_back = held_back || estimates == 0;
@@ -558,10 +570,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
     // estimate (or one held back as too uncertain alone) is moved onto them by its own
     // information (docs/mathematics.md, "A limb with too few markers to fit").
     const std::size_t other = estimated_by[0] == p ? l : p;
-    if ((estimates == 1 || (estimates == 0 && held_back)) &&
-        options_.maxConstrainedVarianceRatio > 0.0 &&
-        !usable[other] && limb_quality[other] == Quality::NotCalculated &&
-        points[other].visibleCount() >= 1) {
+    if (may_constrain && (estimates == 1 || (estimates == 0 && held_back)) &&
+        short_of_markers(other)) {
       if (!information_known[0])
         (void)weightFor(j, estimated_by[0], points[estimated_by[0]], &information[0]);
       const Mat3<S> world = rotation[0] * information[0] * rotation[0].transpose();
