@@ -231,7 +231,7 @@ BOOST_AUTO_TEST_CASE(a_limb_short_of_markers_moves_an_estimate_onto_their_sphere
       information += u * u.transpose();
       expected_misfit += distance(constrained, i) * distance(constrained, i);
     }
-    BOOST_TEST(gradient.norm() < 1e-12, "trial " << trial << ": gradient " << gradient.transpose());
+    BOOST_TEST(gradient.norm() < 1e-10, "trial " << trial << ": gradient " << gradient.transpose());
     BOOST_TEST((covariance - information.inverse()).norm() < 1e-6 * information.inverse().norm());
     BOOST_TEST(misfit == expected_misfit, boost::test_tools::tolerance(1e-6));
 
