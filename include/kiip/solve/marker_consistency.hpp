@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -72,6 +73,37 @@ bool fitCandidate(const LimbPoints<S, N>& points, const LabelLimits<S>& limits,
   return true;
 }
 
+/// Whether the observed distance of visible slots `a` and `b` differs from their template
+/// distance by more than `limits.marker`: what is left to check of fewer than three markers.
+template <class S, int N>
+bool distanceOff(const LimbPoints<S, N>& points, std::size_t a, std::size_t b,
+                 const LabelLimits<S>& limits) noexcept {
+  const S observed = (points.observed[a] - points.observed[b]).norm();
+  const S reference = (points.reference[a] - points.reference[b]).norm();
+  return !(std::abs(observed - reference) <= limits.marker);
+}
+
+/// The slots of the visible points; false unless exactly K are visible.
+template <std::size_t K, class S, int N>
+bool visibleSlots(const LimbPoints<S, N>& points, std::array<std::size_t, K>& slot) noexcept {
+  std::size_t n = 0;
+  // Bounded by N too: a copy's size is not known to the compiler to be within it.
+  for (int i = 0; i < points.size && i < N; ++i) {
+    if (!points.visible[static_cast<std::size_t>(i)]) continue;
+    if (n == K) return false;
+    slot[n++] = static_cast<std::size_t>(i);
+  }
+  return n == K;
+}
+
+/// Two visible markers whose distance agrees with the template (a limb too short of markers
+/// to fit, which can be checked no further).
+template <class S, int N>
+bool pairConsistent(const LimbPoints<S, N>& points, const LabelLimits<S>& limits) noexcept {
+  std::array<std::size_t, 2> slot{};
+  return visibleSlots(points, slot) && !distanceOff(points, slot[0], slot[1], limits);
+}
+
 }  // namespace detail
 
 /// Tries the repairs of limb `points` whose markers disagree: as observed, undoing each
@@ -136,8 +168,35 @@ LabelRepair repairLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
   return best;
 }
 
+/// A limb of exactly three visible markers that no repair makes consistent: the marker with
+/// a distance to the other two that disagrees with the template while their own distance
+/// agrees (a jump, or another limb's marker under its label), found by the distances alone
+/// since two markers cannot be fitted. Applied only when exactly one marker is such:
+/// it is hidden in `points`, `fit` is left TooFewPoints, and the two left still place the
+/// limb's joints on spheres (docs/mathematics.md, "A limb with too few markers to fit").
+/// A distance is off when it differs from the template's by more than `limits.marker`.
+template <class S, int N>
+LabelRepair leaveOutByDistances(LimbPoints<S, N>& points, RigidFit<S>& fit,
+                                const LabelLimits<S>& limits) noexcept {
+  std::array<std::size_t, 3> slot{};
+  if (!detail::visibleSlots(points, slot)) return {LabelCheck::Rejected, -1, -1, -1};
+  auto off = [&](std::size_t a, std::size_t b) { return detail::distanceOff(points, a, b, limits); };
+  int found = -1, candidates = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t a = slot[(k + 1) % 3], b = slot[(k + 2) % 3];
+    if (off(a, b) || !(off(slot[k], a) || off(slot[k], b))) continue;
+    found = static_cast<int>(slot[k]);
+    ++candidates;
+  }
+  if (candidates != 1) return {LabelCheck::Rejected, -1, -1, -1};
+  points.visible[static_cast<std::size_t>(found)] = false;
+  fit = RigidFit<S>{};
+  return {LabelCheck::MarkerLeftOut, found, -1, -1};
+}
+
 /// Checks limb `points` against `fit`, its fit with every visible marker: Consistent, both
-/// untouched, when every visible marker lies within `limits`; otherwise repairLimbLabels.
+/// untouched, when every visible marker lies within `limits`; otherwise repairLimbLabels,
+/// and for three markers that no repair fits, leaveOutByDistances.
 /// A fit that failed for lack of points is Consistent (nothing to check); a degenerate one
 /// is repaired like an inconsistent one (a ghost can make a cluster collinear).
 /// Cost: one pass over the residuals when consistent. noexcept, no allocation.
@@ -148,14 +207,17 @@ LabelRepair checkLimbLabels(LimbPoints<S, N>& points, RigidFit<S>& fit,
   if (fit.ok() && fit.rms <= limits.rms &&
       detail::residualsOf(points, fit).largest <= limits.marker)
     return {};
-  return repairLimbLabels<Rotation>(points, fit, limits,
-                                    [](const LimbPoints<S, N>&, const RigidFit<S>&) { return true; });
+  const LabelRepair repair = repairLimbLabels<Rotation>(
+      points, fit, limits, [](const LimbPoints<S, N>&, const RigidFit<S>&) { return true; });
+  return repair.check == LabelCheck::Rejected ? leaveOutByDistances(points, fit, limits) : repair;
 }
 
 /// A swap across two limbs undone: limb `a`'s marker `slot_a`, which its check left out,
-/// exchanged with limb `b`'s marker `slot_b` (left out of `b` too, or `b` rejected), as
-/// observed in `observed_a` and `observed_b`, the limbs' points as gathered. Applied to `a`
-/// and `b` (points and fits) only when both limbs are then consistent with every marker.
+/// exchanged with limb `b`'s marker `slot_b` (left out of `b` too, `b` rejected, or `b` too
+/// short of markers to be checked), as observed in `observed_a` and `observed_b`, the limbs'
+/// points as gathered. Applied to `a` and `b` (points and fits) only when both limbs are then
+/// consistent with every marker; a `b` of two visible markers, by their distance (its fit is
+/// then TooFewPoints).
 template <class Rotation, class S, int N>
 bool undoSwapAcrossLimbs(const LimbPoints<S, N>& observed_a, int slot_a,
                          const LimbPoints<S, N>& observed_b, int slot_b,
@@ -168,8 +230,9 @@ bool undoSwapAcrossLimbs(const LimbPoints<S, N>& observed_a, int slot_a,
   std::swap(trial_a.observed[sa], trial_b.observed[sb]);
   RigidFit<S> candidate_a, candidate_b;
   S score = S(0);
-  if (!detail::fitCandidate<Rotation>(trial_a, limits_a, candidate_a, score) ||
-      !detail::fitCandidate<Rotation>(trial_b, limits_b, candidate_b, score))
+  if (!detail::fitCandidate<Rotation>(trial_a, limits_a, candidate_a, score)) return false;
+  if (observed_b.visibleCount() >= 3 ? !detail::fitCandidate<Rotation>(trial_b, limits_b, candidate_b, score)
+                                  : !detail::pairConsistent(trial_b, limits_b))
     return false;
   a = trial_a;
   b = trial_b;

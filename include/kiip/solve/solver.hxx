@@ -180,15 +180,24 @@ void ActorSolver<S, Topology, Rotation>::checkLabels(const Frame& frame,
     flagged += pose.limbLabels[l].check != LabelCheck::Consistent ? 1 : 0;
   }
   // 2. A swap across two limbs: a marker left out of one, and one left out of (or the
-  // rejection of) another, exchanged back when both limbs are then whole and consistent.
-  if (left_out >= 1 && flagged >= 2) {
+  // rejection of) another, or one of a limb too short of markers to be checked, exchanged
+  // back when both limbs are then whole and consistent.
+  auto unchecked = [&](std::size_t l) {
+    return fits[l].quality == FitQuality::TooFewPoints && points[l].visibleCount() == 2;
+  };
+  int short_limbs = 0;
+  for (std::size_t l = 0; left_out >= 1 && l < topology.limbCount; ++l)
+    short_limbs += unchecked(l) ? 1 : 0;
+  if (left_out >= 1 && flagged + short_limbs >= 2) {
     Points observed_a, observed_b;
     for (std::size_t a = 0; a < topology.limbCount; ++a) {
       if (pose.limbLabels[a].check != LabelCheck::MarkerLeftOut) continue;
       gather(a, observed_a);
       for (std::size_t b = 0; b < topology.limbCount; ++b) {
         const LabelCheck other = pose.limbLabels[b].check;
-        if (b == a || (other != LabelCheck::MarkerLeftOut && other != LabelCheck::Rejected)) continue;
+        if (b == a || (other != LabelCheck::MarkerLeftOut && other != LabelCheck::Rejected &&
+                       !(other == LabelCheck::Consistent && unchecked(b))))
+          continue;
         gather(b, observed_b);
         bool undone = false;
         for (int slot = 0; slot < observed_b.size && !undone; ++slot) {

@@ -37,7 +37,7 @@ struct KindTally {
   long cases = 0;
   long detected = 0;  ///< every limb the error spoils is flagged in its frame
   long repaired = 0;  ///< and each was repaired exactly (the right marker out, the right pair back)
-  long rejected = 0;  ///< limbs rejected (3-marker limbs, where no marker can be left out)
+  long rejected = 0;  ///< limbs rejected (3-marker limbs whose bad marker no distance names)
   double maxShiftMm = 0.0;  ///< largest move of a joint against the clean solve of the frame
   double maxErrorMm = 0.0;  ///< largest joint error against the ground truth in these frames
   long jointsLost = 0;      ///< joints calculated clean but not with the error
@@ -317,6 +317,16 @@ BOOST_AUTO_TEST_CASE(noise_free_errors_are_repaired_exactly_and_nothing_else_is_
     }
     // Every swap in a limb is undone, the right pair exchanged back, or its limb rejected.
     BOOST_TEST(t.kinds[0].repaired + t.kinds[0].rejected == t.kinds[0].cases);
+    // A ghost or a jump is left out, the right marker, or its limb rejected; in a limb of
+    // three markers, where no fit without it exists, by the two others' distance, so that
+    // rejection is left for the cases that distances cannot tell apart (measured: 9 of 225
+    // ghosts, 12 of 225 jumps, both policies).
+    for (const auto kind : {LabelErrorKind::Ghost, LabelErrorKind::Jump}) {
+      const KindTally& kt = t.kinds[static_cast<std::size_t>(kind)];
+      BOOST_TEST(kt.repaired + kt.rejected == kt.cases);
+      BOOST_TEST(static_cast<double>(kt.rejected) <= 0.1 * static_cast<double>(kt.cases));
+      BOOST_TEST(kt.jointsLost == 0);
+    }
   }
 }
 
@@ -370,6 +380,12 @@ BOOST_AUTO_TEST_CASE(with_dropout_and_occlusions) {
         report<kiip::TriangleRotation>(t, c);
       for (const KindTally& kt : t.kinds)
         BOOST_TEST(static_cast<double>(kt.detected) >= 0.8 * static_cast<double>(kt.cases));
+      // A swap with a limb that dropout left two markers: undone by the distance of its two
+      // (measured 98.9 % detected, both policies; 83.1 % while only a flagged limb could
+      // take the marker back).
+      const KindTally& across = t.kinds[static_cast<std::size_t>(LabelErrorKind::SwapAcrossLimbs)];
+      BOOST_TEST(static_cast<double>(across.detected) >= 0.97 * static_cast<double>(across.cases));
+      BOOST_TEST(across.maxShiftMm <= 5.0);
       BOOST_TEST(t.falseAlarmRate() <= 1e-3);
     }
   }
