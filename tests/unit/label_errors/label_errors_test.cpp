@@ -267,6 +267,78 @@ void requireDetected(const Conditions& c, bool harmless) {
 
 }  // namespace
 
+// A limb of three markers has no fit without its bad one: the distances name it, or nothing.
+BOOST_AUTO_TEST_CASE(three_markers_name_their_bad_one_by_distances) {
+  using Points = kiip::LimbPoints<double, 4>;
+  using kiip::Vec3d;
+  const kiip::LabelLimits<double> limits{.marker = 0.010, .rms = 0.005};
+  const Eigen::AngleAxisd turn(0.7, Vec3d(1, 2, 3).normalized());
+  const Vec3d shift(0.3, -0.2, 1.1);
+  auto limb = [&](std::initializer_list<Vec3d> reference) {
+    Points p;
+    for (const Vec3d& r : reference) {
+      const auto i = static_cast<std::size_t>(p.size++);
+      p.reference[i] = r;
+      p.observed[i] = turn * r + shift;
+      p.visible[i] = true;
+    }
+    return p;
+  };
+  const Points triangle = limb({{0, 0, 0}, {0.06, 0, 0}, {0.02, 0.05, 0}});
+  auto check = [&](Points& p, kiip::RigidFit<double>& fit) {
+    (void)kiip::SvdRotation::fit(p, fit);
+    return kiip::checkLimbLabels<kiip::SvdRotation>(p, fit, limits);
+  };
+  // A 40 mm jump of marker 2 away from both others: left out, the limb left unfitted.
+  {
+    Points p = triangle;
+    p.observed[2] += turn * Vec3d(0, 0.04, 0);
+    kiip::RigidFit<double> fit;
+    const kiip::LabelRepair r = check(p, fit);
+    BOOST_TEST((r.check == LabelCheck::MarkerLeftOut));
+    BOOST_TEST(r.first == 2);
+    BOOST_TEST(!p.visible[2]);
+    BOOST_TEST(p.visibleCount() == 2);
+    BOOST_TEST((fit.quality == kiip::FitQuality::TooFewPoints));
+  }
+  // Marker 2 turned about marker 0: its distance to 0 is kept, so 1 could be the bad one
+  // as well (the pair 0-2 agrees, 1 disagrees with 2): rejected, the points untouched.
+  {
+    Points p = triangle;
+    const Vec3d from0 = p.observed[2] - p.observed[0];
+    p.observed[2] = p.observed[0] + Eigen::AngleAxisd(0.5, turn * Vec3d::UnitZ()) * from0;
+    const Points before = p;
+    kiip::RigidFit<double> fit;
+    const kiip::LabelRepair r = check(p, fit);
+    BOOST_TEST((r.check == LabelCheck::Rejected));
+    BOOST_TEST(p.visibleCount() == 3);
+    BOOST_TEST((p.observed[2] == before.observed[2]));
+  }
+  // A swap across limbs with a limb left two markers: taken back when the first limb is then
+  // whole and consistent and the two markers' distance agrees; not with the wrong slot.
+  {
+    const Points four = limb({{0.5, 0, 0}, {0.56, 0.01, 0}, {0.52, 0.06, 0}, {0.5, 0.02, 0.05}});
+    Points three = limb({{0, 0, 0}, {0.06, 0, 0}, {0.02, 0.05, 0}});
+    three.visible[1] = false;  // dropout: two markers, nothing to fit
+    Points a = four, b = three;
+    std::swap(a.observed[1], b.observed[2]);
+    const Points observed_a = a, observed_b = b;
+    kiip::RigidFit<double> fit_a, fit_b;
+    const kiip::LabelRepair r = check(a, fit_a);
+    BOOST_TEST_REQUIRE((r.check == LabelCheck::MarkerLeftOut));
+    BOOST_TEST(r.first == 1);
+    BOOST_TEST(!kiip::undoSwapAcrossLimbs<kiip::SvdRotation>(observed_a, 1, observed_b, 0, limits, limits,
+                                                            a, fit_a, b, fit_b));
+    BOOST_TEST(kiip::undoSwapAcrossLimbs<kiip::SvdRotation>(observed_a, 1, observed_b, 2, limits, limits,
+                                                           a, fit_a, b, fit_b));
+    BOOST_TEST(fit_a.ok());
+    BOOST_TEST(a.visibleCount() == 4);
+    BOOST_TEST((fit_b.quality == kiip::FitQuality::TooFewPoints));
+    BOOST_TEST((b.observed[2] - three.observed[2]).norm() < 1e-12);
+    BOOST_TEST((a.observed[1] - four.observed[1]).norm() < 1e-12);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(the_injector_spoils_exactly_the_labels_it_reports) {
   const kiip::synth::Actor actor({.seed = 2, .performanceSeconds = 4, .noiseMm = 1.0});
   const kiip::synth::LabelErrors errors(actor, {.seed = 5, .spacing = 3});
