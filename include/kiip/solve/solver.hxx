@@ -173,11 +173,10 @@ void ActorSolver<S, Topology, Rotation>::checkLabels(const Frame& frame,
     gatherLimbPoints<Topology, S>(topology, l, frame, calibration_.markerTemplate, out);
   };
   // 1. Each limb against its own template.
-  int left_out = 0, flagged = 0;
+  int left_out = 0;
   for (std::size_t l = 0; l < topology.limbCount; ++l) {
     pose.limbLabels[l] = checkLimbLabels<Rotation>(points[l], fits[l], labelLimits_[l]);
     left_out += pose.limbLabels[l].check == LabelCheck::MarkerLeftOut ? 1 : 0;
-    flagged += pose.limbLabels[l].check != LabelCheck::Consistent ? 1 : 0;
   }
   // 2. A swap across two limbs: a marker left out of one, and one left out of (or the
   // rejection of) another, or one of a limb too short of markers to be checked, exchanged
@@ -185,10 +184,7 @@ void ActorSolver<S, Topology, Rotation>::checkLabels(const Frame& frame,
   auto unchecked = [&](std::size_t l) {
     return fits[l].quality == FitQuality::TooFewPoints && points[l].visibleCount() == 2;
   };
-  int short_limbs = 0;
-  for (std::size_t l = 0; left_out >= 1 && l < topology.limbCount; ++l)
-    short_limbs += unchecked(l) ? 1 : 0;
-  if (left_out >= 1 && flagged + short_limbs >= 2) {
+  if (left_out >= 1) {
     Points observed_a, observed_b;
     for (std::size_t a = 0; a < topology.limbCount; ++a) {
       if (pose.limbLabels[a].check != LabelCheck::MarkerLeftOut) continue;
@@ -559,7 +555,8 @@ Status ActorSolver<S, Topology, Rotation>::solve(const Frame& frame,
         weight = S(1) / covariance.trace();
         const S full = side == p ? parentWeight_[j] : childWeight_[j];
         estimate = from_fit(rescue_fit, j, side);
-        const Mat3<S> information_of_rescue = covariance.inverse();
+        Mat3<S> information_of_rescue;
+        if (keep_models) information_of_rescue = covariance.inverse();
         keep_information(&information_of_rescue, rescue_fit);
         if (!(weight * S(options_.maxRescueVarianceRatio) >= full)) {
           // Too uncertain alone; held back in case the other limb's markers can constrain it.
